@@ -10,6 +10,7 @@ import json
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 from rich.console import Console
@@ -17,6 +18,7 @@ from rich.table import Table
 
 from manikin import _core, exitcodes
 from manikin.planner import PlanResult, ProgressStage, check_output_dir, plan
+from manikin.result import NotAResultError, ResultDir, open_result
 from manikin.task import CheckReport, Task
 
 EPILOG = "exit codes:\n" + "\n".join(f"  {code:>2}  {text}" for code, text in exitcodes.TABLE)
@@ -263,6 +265,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if not args.quiet:
         _print_plan(console, task, result, args.output)
     console.print(f"wrote {', '.join(str(p) for p in written)}")
+    for why in result.skipped_outputs:
+        console.print(f"[yellow]note[/yellow]: {why}")
     if result.status == "strength_infeasible":
         _print_error(result.message or "no strength-feasible path")
         return exitcodes.STRENGTH_INFEASIBLE
@@ -274,6 +278,77 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         where = f" at frame {fc[0]:.2f}: {fc[1]}" if fc else ""
         _print_error(f"the motion failed the final exact collision check{where}")
         return exitcodes.NOT_VERIFIED
+    return exitcodes.OK
+
+
+def _open_result(directory: str) -> ResultDir:
+    try:
+        return open_result(directory)
+    except NotAResultError as e:
+        raise _ExitError(str(e), exitcodes.NOT_A_RESULT) from None
+
+
+class _ExitError(Exception):
+    def __init__(self, message: str, code: int) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from manikin import view
+
+    result = _open_result(args.dir)
+    console = Console(highlight=False)
+    try:
+        if args.export_html is not None:
+            out = Path(args.export_html)
+            if out.exists() and not args.force:
+                raise _ExitError(
+                    f"`{out}` exists; choose another file or pass --force to replace it (nothing was written)",
+                    exitcodes.OUTPUT_EXISTS,
+                )
+            if out.is_dir():
+                raise _ExitError(f"`{out}` is a directory; give a file name ending in .html", exitcodes.USAGE)
+            if not out.parent.is_dir():
+                raise _ExitError(f"the folder `{out.parent}` does not exist", exitcodes.USAGE)
+            size = view.export_html(result, out)
+            console.print(f"wrote {out} ({size / 1e6:.1f} MB): open it in a browser, no server needed")
+            return exitcodes.OK
+        if not 0 <= args.port <= 65535:
+            raise _UsageError("--port must be 0 (a free port) to 65535")
+
+        def ready(url: str) -> None:
+            console.print(f"playing {result.path} at {url}  (Ctrl-C stops)")
+            sys.stdout.flush()
+
+        try:
+            view.serve(result, port=args.port, open_browser=not args.no_browser, on_ready=ready)
+        except OSError as e:
+            raise _ExitError(f"cannot listen on 127.0.0.1:{args.port}: {e}", exitcodes.USAGE) from None
+        except KeyboardInterrupt:
+            console.print("stopped")
+        return exitcodes.OK
+    except view.PlayerMissingError as e:
+        raise _ExitError(str(e), exitcodes.NO_PLAYER) from None
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from manikin import report
+
+    result = _open_result(args.dir)
+    out = Path(args.output) if args.output else None
+    if out is not None and out.exists():
+        if not out.is_dir():
+            raise _ExitError(f"`{out}` exists and is not a directory", exitcodes.OUTPUT_EXISTS)
+        foreign = sorted(p.name for p in out.iterdir() if p.name not in report.FILES)
+        if foreign:
+            raise _ExitError(
+                f"`{out}` holds files that are not a manikin report ({', '.join(foreign[:3])}); "
+                "choose an empty or new directory (nothing was written)",
+                exitcodes.OUTPUT_EXISTS,
+            )
+    written = report.write_report(result, out)
+    Console(highlight=False).print(f"wrote {', '.join(str(p) for p in written)}")
     return exitcodes.OK
 
 
@@ -324,7 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
         "plan",
         help="plan a task and write the motion",
         description="Plan a collision-free motion for a task (Ching & Badler's Control algorithm) "
-        "and write motion.json, motion.glb and timing.json into the output directory. A directory "
+        "and write motion.json, motion.glb, motion.bvh, motion.csv and timing.json into the output directory. A directory "
         "holding files manikin did not write is refused: nothing is overwritten silently.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -340,6 +415,32 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--threads", type=int, default=0, help="worker threads (0: one per core)")
     pl.add_argument("--quiet", action="store_true", help="no progress bars or summary")
     pl.set_defaults(func=_cmd_plan)
+    v = sub.add_parser(
+        "view",
+        help="play a result in the browser",
+        description="Serve the browser player and a result directory's motion.glb and motion.json on "
+        "127.0.0.1 (a free port unless --port), opening the browser where there is one; or, with "
+        "--export-html, write one self-contained HTML file that plays the result offline from disk.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    v.add_argument("dir", metavar="DIR", help="result directory (written by manikin plan)")
+    v.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (0: a free one)")
+    v.add_argument("--no-browser", action="store_true", help="print the address, do not open a browser")
+    v.add_argument("--export-html", metavar="FILE", help="write a self-contained HTML player instead of serving")
+    v.add_argument("--force", action="store_true", help="with --export-html: replace FILE if it exists")
+    v.set_defaults(func=_cmd_view)
+    r = sub.add_parser(
+        "report",
+        help="write PNG plots and a one-page summary of a result",
+        description="Write PNG plots of joint angles, strength utilization and clearance over time, and a "
+        "one-page summary (task, figure, plan statistics, verification) into DIR/report/ (or -o).",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    r.add_argument("dir", metavar="DIR", help="result directory (written by manikin plan)")
+    r.add_argument("-o", "--output", metavar="OUT", help="report folder (default DIR/report)")
+    r.set_defaults(func=_cmd_report)
     return p
 
 
@@ -354,6 +455,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _UsageError as e:
         _print_error(str(e))
         return exitcodes.USAGE
+    except _ExitError as e:
+        _print_error(str(e))
+        return e.code
     except _core.ManikinError as e:
         _print_error(str(e))
         return _error_code(e)

@@ -22,10 +22,17 @@ ran past its time budget."""
 NOT_VERIFIED = 9
 """A motion was found but failed the final exact check (a bug: the message says where)."""
 OUTPUT_EXISTS = 10
-"""The output directory holds files manikin did not write; nothing was written."""
+"""The output directory holds files manikin did not write, or (``view --export-html``) the file
+exists; nothing was written."""
 STRENGTH_INFEASIBLE = 11
 """Planning with strength enforced found no path within the figure's strength (the message names
 the DOF and the load)."""
+
+NOT_A_RESULT = 12
+"""``view`` or ``report``: the directory is missing, or holds no readable ``motion.json`` /
+``motion.glb`` of a manikin plan (the message names the file and what is wrong)."""
+NO_PLAYER = 13
+"""``view``: the browser player is not built (``scripts/setup`` builds it into ``viewer/dist``)."""
 
 TABLE = [
     (OK, "valid"),
@@ -40,4 +47,6 @@ TABLE = [
     (NOT_VERIFIED, "plan: the motion failed the final exact collision check"),
     (OUTPUT_EXISTS, "plan: output directory holds other files (nothing written)"),
     (STRENGTH_INFEASIBLE, "plan: no path within the figure's strength (names the DOF and load)"),
+    (NOT_A_RESULT, "view/report: not a result directory (no readable motion.json / motion.glb)"),
+    (NO_PLAYER, "view: the browser player is not built (run scripts/setup)"),
 ]

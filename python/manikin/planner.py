@@ -25,6 +25,8 @@ class PlanResult:
 
     def __init__(self, inner: _core.PlanResult) -> None:
         self._inner = inner
+        self.skipped_outputs: list[str] = []
+        """Outputs the last :meth:`save` left out, each with why."""
 
     @property
     def status(self) -> str:
@@ -129,12 +131,17 @@ class PlanResult:
         return str(self._inner.motion_json())
 
     def save(self, directory: str | Path) -> list[Path]:
-        """Writes ``motion.json``, ``motion.glb``, ``motion.csv`` and ``timing.json`` into ``directory``.
+        """Writes ``motion.json``, ``motion.glb``, ``motion.bvh``, ``motion.csv`` and
+        ``timing.json`` into ``directory``; returns the paths written.
 
         Refuses (:class:`manikin.OutputDirError`) a directory holding files manikin did not
-        write, so nothing is overwritten silently.
+        write, so nothing is overwritten silently. An output that could not be written (the
+        BVH of a figure with an oblique DOF axis) is named, with why, in
+        :attr:`skipped_outputs`.
         """
-        return [Path(p) for p in self._inner.save(str(directory))]
+        paths, skipped = self._inner.save(str(directory))
+        self.skipped_outputs = list(skipped)
+        return [Path(p) for p in paths]
 
 
 def check_output_dir(directory: str | Path) -> None:

@@ -30,21 +30,6 @@ BROAD_PAD_M = 2e-3
 Y_UP = np.array([[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 0], [0, 0, 0, 1]], dtype=float)
 
 
-@pytest.fixture(scope="module")
-def planned(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], Path]:
-    cache: dict[str, Path] = {}
-
-    def get(name: str) -> Path:
-        if name not in cache:
-            out = tmp_path_factory.mktemp(name)
-            r = run_cli("plan", str(EXAMPLES / f"{name}.toml"), "-o", str(out / "result"), "--quiet")
-            assert r.code == 0, (r.code, r.out, r.err)
-            cache[name] = out / "result"
-        return cache[name]
-
-    return get
-
-
 class Node:
     """A collision-bearing node: its coal shapes (node frame) and a bounding sphere."""
 

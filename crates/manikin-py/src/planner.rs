@@ -231,15 +231,17 @@ impl PlanResult {
         manikin::format::motion::motion_json(&self.task, &self.inner)
     }
 
-    /// Writes `motion.json`, `motion.glb` and `timing.json` into `dir`; refuses a directory that
-    /// holds anything else. Returns the paths written.
-    fn save(&self, dir: PathBuf) -> PyResult<Vec<PathBuf>> {
-        write_result(&self.task, &self.inner, &dir).map_err(|e| match e {
+    /// Writes `motion.json`, `motion.glb`, `motion.bvh`, `motion.csv` and `timing.json` into
+    /// `dir`; refuses a directory that holds anything else. Returns the paths written and why
+    /// any output was left out.
+    fn save(&self, dir: PathBuf) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
+        let w = write_result(&self.task, &self.inner, &dir).map_err(|e| match e {
             OutputError::NotOurs { .. } | OutputError::NotADirectory(_) => {
                 OutputDirError::new_err(e.to_string())
             }
             other => pyo3::exceptions::PyOSError::new_err(other.to_string()),
-        })
+        })?;
+        Ok((w.paths, w.skipped))
     }
 }
 

@@ -7,6 +7,7 @@
 //! [`write_result`] never overwrites a directory of other files: it refuses a directory that
 //! holds anything but manikin's own outputs ([`OUTPUT_FILES`]).
 
+pub mod bvh;
 pub mod csv;
 pub mod glb;
 pub mod motion;
@@ -84,13 +85,20 @@ pub fn check_output_dir(dir: &Path) -> Result<(), OutputError> {
     }
 }
 
-/// Writes `motion.json`, `motion.glb`, `motion.csv` and `timing.json` of `result` into `dir` (created if
-/// needed), after [`check_output_dir`]. Returns the paths written.
-pub fn write_result(
-    task: &Task,
-    result: &PlanResult,
-    dir: &Path,
-) -> Result<Vec<PathBuf>, OutputError> {
+/// What [`write_result`] wrote.
+#[derive(Clone, Debug, Default)]
+pub struct Written {
+    /// The files written, in order.
+    pub paths: Vec<PathBuf>,
+    /// Why an output was left out (`motion.bvh` of a figure BVH cannot describe).
+    pub skipped: Vec<String>,
+}
+
+/// Writes `motion.json`, `motion.glb`, `motion.bvh`, `motion.csv` and `timing.json` of
+/// `result` into `dir` (created if needed), after [`check_output_dir`]. `motion.bvh` is left
+/// out, with the reason in [`Written::skipped`], when there is no motion or the figure has a
+/// DOF BVH cannot describe ([`bvh::BvhError`]).
+pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Written, OutputError> {
     check_output_dir(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
         path: dir.to_path_buf(),
@@ -102,7 +110,15 @@ pub fn write_result(
         "planar_time_s": result.stats.planar.as_ref().map(|p| p.time_s),
         "groups": result.stats.groups.iter().map(|g| serde_json::json!({"name": g.name, "attempt": g.attempt, "time_s": g.time_s})).collect::<Vec<_>>(),
     });
-    let files: [(&str, Vec<u8>); 4] = [
+    let mut skipped = Vec::new();
+    let bvh = match bvh::motion_bvh(task, result) {
+        Ok(b) => b,
+        Err(e) => {
+            skipped.push(format!("motion.bvh not written: {e}"));
+            None
+        }
+    };
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
         (
             "motion.json",
             motion::motion_json(task, result).into_bytes(),
@@ -111,6 +127,9 @@ pub fn write_result(
         ("motion.csv", csv::motion_csv(task, result).into_bytes()),
         ("timing.json", format!("{timing:#}\n").into_bytes()),
     ];
+    if let Some(b) = bvh {
+        files.insert(2, ("motion.bvh", b.into_bytes()));
+    }
     let mut out = Vec::new();
     for (name, bytes) in files {
         let p = dir.join(name);
@@ -120,5 +139,8 @@ pub fn write_result(
         })?;
         out.push(p);
     }
-    Ok(out)
+    Ok(Written {
+        paths: out,
+        skipped,
+    })
 }

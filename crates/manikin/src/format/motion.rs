@@ -26,6 +26,10 @@ struct Units {
 #[derive(Serialize)]
 struct DofEntry<'a> {
     name: &'a str,
+    /// The joint the DOF belongs to.
+    joint: &'a str,
+    /// The link it turns (the joint's child): the player colours it by utilization.
+    link: &'a str,
     lower_deg: f64,
     upper_deg: f64,
 }
@@ -69,11 +73,22 @@ struct Verification<'a> {
 }
 
 #[derive(Serialize)]
+struct FigureEntry<'a> {
+    name: &'a str,
+    /// The body the figure was built from (`null` for a figure not built from one).
+    body: Option<&'a crate::model::BodyParameters>,
+    links: usize,
+    dofs: usize,
+    mass_kg: f64,
+}
+
+#[derive(Serialize)]
 struct MotionFile<'a> {
     format: &'static str,
     version: u32,
     task: &'a str,
     seed: u64,
+    figure: FigureEntry<'a>,
     units: Units,
     #[serde(flatten)]
     status: &'a PlanStatus,
@@ -118,6 +133,13 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
         version: VERSION,
         task: &task.name,
         seed: task.options.seed,
+        figure: FigureEntry {
+            name: fig.name(),
+            body: fig.body(),
+            links: fig.links().len(),
+            dofs: fig.dof_count(),
+            mass_kg: fig.mass_kg(),
+        },
         units: Units {
             angles: "deg",
             lengths: "m",
@@ -130,6 +152,8 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
             .iter()
             .map(|d| DofEntry {
                 name: &d.name,
+                joint: &fig.joint(d.joint).name,
+                link: &fig.link(fig.joint(d.joint).child).name,
                 lower_deg: d.lower_rad.to_degrees(),
                 upper_deg: d.upper_rad.to_degrees(),
             })

@@ -1,0 +1,252 @@
+//! `motion.bvh` (DESIGN 10): the figure's skeleton and the played-back motion in the Biovision
+//! Hierarchy format, for animation tools (Blender, MotionBuilder) and motion-capture libraries.
+//!
+//! Entry point: [`motion_bvh`].
+//!
+//! Conventions of the file:
+//! - **Y up, metres, degrees.** Our world is Z up (x forward, y left); the file is written in
+//!   the frame `C * world`, `C` the rotation of -90 degrees about X that `motion.glb` uses too, so
+//!   world Z becomes the file's Y and world Y becomes the file's -Z. Offsets and positions are in
+//!   metres (Blender's importer at scale 1 gives the figure its real size).
+//! - **Skeleton.** One `JOINT` per link, named after the link, nested as the figure's tree; its
+//!   `OFFSET` is the joint centre in the parent link's frame. At q = 0 every joint frame is
+//!   parallel to its parent's (the model's convention), which is what BVH assumes, so no rest
+//!   rotation is needed. Links with no children end in an `End Site` at the link's tip.
+//! - **Channels.** The root link has `Xposition Yposition Zposition Zrotation Xrotation
+//!   Yrotation`: the root pose's position and its heading (about the file's Y). Every other link
+//!   has one rotation channel per DOF of its joint, in the joint's DOF order (the model's
+//!   intrinsic order is BVH's), so channel k of joint `J` is the k-th DOF of `J`. A DOF about our
+//!   +X, +Y or +Z axis is the file's `Xrotation`, `Zrotation` (negated: our +Y is the file's -Z)
+//!   or `Yrotation`; a DOF about a negative axis has its value negated. A figure with a DOF
+//!   axis not along a joint-frame axis cannot be written with one channel per DOF: that is an
+//!   error ([`BvhError`]) and no file is written.
+//! - **Timing.** BVH needs one frame time; our frames are at an even pace of motion, not of
+//!   time. The file samples the motion at `Frames` evenly spaced times (as many as the motion
+//!   has frames, `Frame Time` = duration / (frames - 1)), interpolating joint angles and the root
+//!   pose linearly between the neighbouring played-back frames (the segments the final exact
+//!   check verified). Values are printed with 4 decimals (degrees, and metres to 0.1 mm) and
+//!   6 decimals for the frame time.
+
+use std::fmt::Write;
+
+use thiserror::Error;
+
+use crate::geometry::Vec3;
+use crate::ids::LinkId;
+use crate::model::Figure;
+use crate::planner::{Config, Motion, PlanResult};
+use crate::task::Task;
+
+/// Why a figure's motion cannot be written as BVH.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum BvhError {
+    /// A DOF turns about an axis that no single BVH channel represents.
+    #[error("DOF `{dof}` turns about ({x}, {y}, {z}), not about an axis of its joint frame; BVH has one channel per X, Y or Z rotation")]
+    ObliqueAxis {
+        /// The DOF's name.
+        dof: String,
+        /// Its axis.
+        x: f64,
+        /// Its axis.
+        y: f64,
+        /// Its axis.
+        z: f64,
+    },
+}
+
+/// The file's channel for one DOF: its name and the sign its value takes.
+fn channel_of(axis: Vec3) -> Option<(&'static str, f64)> {
+    const TOL: f64 = 1e-9;
+    let candidates = [
+        (Vec3::X, "Xrotation", 1.0),
+        (-Vec3::X, "Xrotation", -1.0),
+        (Vec3::Y, "Zrotation", -1.0),
+        (-Vec3::Y, "Zrotation", 1.0),
+        (Vec3::Z, "Yrotation", 1.0),
+        (-Vec3::Z, "Yrotation", -1.0),
+    ];
+    candidates
+        .iter()
+        .find(|(a, _, _)| (axis - *a).length() < TOL)
+        .map(|&(_, n, s)| (n, s))
+}
+
+/// Our Z-up vector in the file's Y-up frame.
+fn y_up(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, v.z, -v.y)
+}
+
+/// `x`, with -0 written as 0.
+fn zero(x: f64) -> f64 {
+    if x == 0.0 {
+        0.0
+    } else {
+        x
+    }
+}
+
+/// `OFFSET` text of a vector.
+fn offset(v: Vec3) -> String {
+    format!("OFFSET {:.4} {:.4} {:.4}", zero(v.x), zero(v.y), zero(v.z))
+}
+
+/// `(channel name, sign)` of every DOF, in DOF order.
+fn channels(fig: &Figure) -> Result<Vec<(&'static str, f64)>, BvhError> {
+    fig.dofs()
+        .iter()
+        .map(|d| {
+            channel_of(d.axis).ok_or_else(|| BvhError::ObliqueAxis {
+                dof: d.name.clone(),
+                x: d.axis.x,
+                y: d.axis.y,
+                z: d.axis.z,
+            })
+        })
+        .collect()
+}
+
+fn write_link(
+    fig: &Figure,
+    link: LinkId,
+    depth: usize,
+    chans: &[(&'static str, f64)],
+    order: &mut Vec<LinkId>,
+    s: &mut String,
+) {
+    let pad = "  ".repeat(depth);
+    let l = fig.link(link);
+    order.push(link);
+    match l.joint {
+        None => {
+            let _ = writeln!(s, "{pad}ROOT {}", l.name);
+            let _ = writeln!(s, "{pad}{{");
+            let _ = writeln!(s, "{pad}  OFFSET 0.0000 0.0000 0.0000");
+            let _ = writeln!(
+                s,
+                "{pad}  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
+            );
+        }
+        Some(j) => {
+            let joint = fig.joint(j);
+            let o = y_up(joint.origin_m);
+            let _ = writeln!(s, "{pad}JOINT {}", l.name);
+            let _ = writeln!(s, "{pad}{{");
+            let _ = writeln!(s, "{pad}  {}", offset(o));
+            let _ = write!(s, "{pad}  CHANNELS {}", joint.dofs.len());
+            for d in &joint.dofs {
+                let _ = write!(s, " {}", chans[d.index()].0);
+            }
+            s.push('\n');
+        }
+    }
+    let children: Vec<LinkId> = (0..fig.links().len())
+        .map(LinkId::from_index)
+        .filter(|c| fig.link(*c).parent == Some(link))
+        .collect();
+    if children.is_empty() {
+        let t = y_up(l.tip_m);
+        let _ = writeln!(s, "{pad}  End Site");
+        let _ = writeln!(s, "{pad}  {{");
+        let _ = writeln!(s, "{pad}    {}", offset(t));
+        let _ = writeln!(s, "{pad}  }}");
+    }
+    for c in children {
+        write_link(fig, c, depth + 1, chans, order, s);
+    }
+    let _ = writeln!(s, "{pad}}}");
+}
+
+/// The configuration at time `t` (s): linear between the neighbouring frames.
+fn sample(m: &Motion, t: f64) -> Config {
+    let n = m.frames.len();
+    let k = m.times_s.partition_point(|&x| x <= t).clamp(1, n - 1);
+    let (t0, t1) = (m.times_s[k - 1], m.times_s[k]);
+    let u = if t1 > t0 {
+        ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    let (a, b) = (&m.frames[k - 1], &m.frames[k]);
+    let lerp = |x: f64, y: f64| x + u * (y - x);
+    let mut c = a.clone();
+    c.root.x_m = lerp(a.root.x_m, b.root.x_m);
+    c.root.y_m = lerp(a.root.y_m, b.root.y_m);
+    c.root.z_m = lerp(a.root.z_m, b.root.z_m);
+    c.root.heading_rad = lerp(a.root.heading_rad, b.root.heading_rad);
+    for (q, (x, y)) in c.q.iter_mut().zip(a.q.iter().zip(&b.q)) {
+        *q = lerp(*x, *y);
+    }
+    c
+}
+
+/// `motion.bvh` of a solved plan (`Ok(None)` when there is no motion).
+pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, BvhError> {
+    let fig = &task.figure;
+    let chans = channels(fig)?;
+    let Some(m) = &result.motion else {
+        return Ok(None);
+    };
+    let mut s = String::from("HIERARCHY\n");
+    let mut order = Vec::new();
+    write_link(fig, fig.root(), 0, &chans, &mut order, &mut s);
+    let n = m.frames.len();
+    let duration = m.times_s.last().copied().unwrap_or(0.0);
+    let frame_time = if n > 1 {
+        duration / (n - 1) as f64
+    } else {
+        m.frame_time_s
+    };
+    let _ = writeln!(s, "MOTION\nFrames: {n}\nFrame Time: {frame_time:.6}");
+    for k in 0..n {
+        let c = sample(m, frame_time * k as f64);
+        let p = y_up(Vec3::new(c.root.x_m, c.root.y_m, c.root.z_m));
+        let mut row = format!(
+            "{:.4} {:.4} {:.4} 0.0000 0.0000 {:.4}",
+            zero(p.x),
+            zero(p.y),
+            zero(p.z),
+            zero(c.root.heading_rad.to_degrees())
+        );
+        for &link in &order[1..] {
+            let Some(j) = fig.link(link).joint else {
+                continue;
+            };
+            for d in &fig.joint(j).dofs {
+                let v = chans[d.index()].1 * c.q[d.index()].to_degrees();
+                let _ = write!(row, " {:.4}", zero(v));
+            }
+        }
+        s.push_str(&row);
+        s.push('\n');
+    }
+    Ok(Some(s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn channels_follow_the_y_up_frame() {
+        assert_eq!(channel_of(Vec3::X), Some(("Xrotation", 1.0)));
+        assert_eq!(channel_of(-Vec3::X), Some(("Xrotation", -1.0)));
+        assert_eq!(channel_of(Vec3::Y), Some(("Zrotation", -1.0)));
+        assert_eq!(channel_of(-Vec3::Y), Some(("Zrotation", 1.0)));
+        assert_eq!(channel_of(Vec3::Z), Some(("Yrotation", 1.0)));
+        assert_eq!(channel_of(-Vec3::Z), Some(("Yrotation", -1.0)));
+        assert_eq!(channel_of(Vec3::new(0.6, 0.8, 0.0)), None);
+        // The channel turns the file's frame as the DOF turns ours: C R_a(q) C^-1 = R_{C a}(q).
+        let c = crate::geometry::Quat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
+        for a in [Vec3::X, Vec3::Y, Vec3::Z] {
+            let ca = c * a;
+            assert!((y_up(a) - ca).length() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn every_human_dof_has_a_channel() {
+        let fig = crate::model::build_human(&crate::model::BodyParameters::default()).unwrap();
+        assert_eq!(channels(&fig).unwrap().len(), fig.dof_count());
+    }
+}

@@ -1,0 +1,213 @@
+"""``manikin report``: PNG plots of a result (joint angles, strength utilization and clearance
+over time) and a one-page summary (task, figure, plan statistics, verification), from the
+result's ``motion.json`` alone.
+
+Entry point: :func:`write_report`. Every image has a fixed size in pixels (:data:`PLOT_PX`,
+:data:`PAGE_PX`) so that reports compare side by side.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402 (the backend is chosen first)
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from manikin.result import ResultDir  # noqa: E402
+
+DPI = 100
+PLOT_PX = (1200, 600)
+"""Width and height of each plot (pixels)."""
+PAGE_PX = (827, 1169)
+"""Width and height of the summary page (pixels: A4 at 100 dpi)."""
+MOVING_DEG = 0.5
+"""A DOF whose angle spans less than this (deg) over the motion is left out of the angle plot."""
+FILES = ("joint_angles.png", "utilization.png", "clearance.png", "summary.png", "summary.md")
+"""What :func:`write_report` writes into the report folder."""
+
+
+def _figure(size_px: tuple[int, int]) -> Figure:
+    return plt.figure(figsize=(size_px[0] / DPI, size_px[1] / DPI), dpi=DPI)
+
+
+def _save(fig: Figure, path: Path) -> None:
+    fig.savefig(path, dpi=DPI, metadata={"Software": None})
+    plt.close(fig)
+
+
+def _series(motion: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, list[list[float | None]], np.ndarray]:
+    frames = motion["frames"]
+    t = np.array([f["time_s"] for f in frames], dtype=float)
+    q = np.array([f["q_deg"] for f in frames], dtype=float).reshape(len(frames), len(motion["dofs"]))
+    util = [f["utilization"] for f in frames]
+    clearance = np.array([f["clearance_m"] for f in frames], dtype=float)
+    return t, q, util, clearance
+
+
+def _note(ax: Any, text: str) -> None:
+    ax.text(0.5, 0.5, text, ha="center", va="center", transform=ax.transAxes, color="0.4")
+
+
+def _angles(motion: dict[str, Any], t: np.ndarray, q: np.ndarray, path: Path) -> None:
+    fig = _figure(PLOT_PX)
+    ax = fig.add_axes((0.07, 0.1, 0.68, 0.8))
+    names = [d["name"] for d in motion["dofs"]]
+    moving = [i for i in range(len(names)) if q.shape[0] and np.ptp(q[:, i]) > MOVING_DEG]
+    for i in moving:
+        ax.plot(t, q[:, i], lw=1.3, label=names[i])
+    if moving:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, ncol=1 + len(moving) // 24)
+    else:
+        _note(ax, "no joint moves")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("joint angle (deg)")
+    ax.set_title(f"{motion['task']}: joint angles of the {len(moving)} DOFs that move")
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def _utilization(motion: dict[str, Any], t: np.ndarray, util: list[list[float | None]], path: Path) -> None:
+    fig = _figure(PLOT_PX)
+    ax = fig.add_axes((0.07, 0.1, 0.68, 0.8))
+    names = [d["name"] for d in motion["dofs"]]
+    shown = 0
+    for i, name in enumerate(names):
+        col = [row[i] for row in util]
+        if all(v is None for v in col):
+            continue
+        y = np.array([np.nan if v is None else v for v in col], dtype=float)
+        if np.nanmax(y) < 0.01:
+            continue
+        ax.plot(t, y, lw=1.3, label=name)
+        shown += 1
+    if shown:
+        ax.axhline(1.0, color="crimson", lw=1, ls="--", label="capacity")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    else:
+        _note(ax, "no DOF with strength data is loaded above 1 % of capacity")
+    peak = (motion.get("strength") or {}).get("peak")
+    title = "strength utilization (required torque / capacity)"
+    if peak:
+        title += f"; peak {100 * peak['utilization']:.1f} % at {peak['dof']}, frame {peak['frame']}"
+    ax.set_title(title)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("utilization")
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def _clearance(motion: dict[str, Any], t: np.ndarray, c: np.ndarray, path: Path) -> None:
+    fig = _figure(PLOT_PX)
+    ax = fig.add_axes((0.08, 0.1, 0.88, 0.8))
+    if c.size:
+        ax.plot(t, 100 * c, lw=1.5, color="tab:blue")
+        k = int(np.argmin(c))
+        ax.plot([t[k]], [100 * c[k]], "o", color="crimson")
+        ax.set_title(f"clearance to the nearest obstacle or link; smallest {100 * c[k]:.2f} cm at {t[k]:.2f} s")
+    else:
+        _note(ax, "no motion")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("clearance (cm)")
+    ax.grid(alpha=0.3)
+    _save(fig, path)
+
+
+def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
+    """The summary page's rows: (label, text)."""
+    frames = motion["frames"]
+    fig = motion.get("figure") or {}
+    body = fig.get("body")
+    rows: list[tuple[str, str]] = [("task", str(motion["task"])), ("seed", str(motion.get("seed")))]
+    figure = f"{fig.get('name', '?')}, {fig.get('links', '?')} links, {fig.get('dofs', len(motion['dofs']))} DOFs"
+    if body:
+        figure += f"; {body['sex']}, stature {body['stature_m']:.3f} m, mass {body['mass_kg']:.1f} kg"
+    rows.append(("figure", figure))
+    status = str(motion.get("status"))
+    if motion.get("message"):
+        status += f": {motion['message']}"
+    rows.append(("status", status))
+    if frames:
+        rows.append(("motion", f"{len(frames)} frames over {frames[-1]['time_s']:.2f} s"))
+    v = motion.get("verification")
+    if v:
+        text = "collision-free" if v["verified"] else "CONTACT FOUND"
+        text += f" ({v['method']})"
+        if v.get("first_contact"):
+            at, what = v["first_contact"]
+            text += f"; first contact at frame {at:.2f}: {what}"
+        rows.append(("verification", text))
+    else:
+        rows.append(("verification", "no motion to verify"))
+    st = motion.get("statistics") or {}
+    groups = st.get("groups") or []
+    rows.append(
+        (
+            "plan",
+            f"{st.get('dofs_moved', '?')} DOFs moved in {len(groups)} groups; "
+            f"{st.get('cells_evaluated', 0):,} cells evaluated, {st.get('collision_checks', 0):,} collision checks",
+        )
+    )
+    if st.get("planar"):
+        p = st["planar"]
+        rows.append(("planar", ", ".join(f"{k} {v}" for k, v in p.items() if k != "time_s")))
+    for g in groups:
+        rows.append(
+            (
+                f"  {g['name']}",
+                f"{g['dofs']} DOFs, {g['cells_evaluated']:,} cells ({g['cells_free']:,} free), "
+                f"{g['collision_checks']:,} checks, attempt {g['attempt']}" + (", FAILED" if g.get("failed") else ""),
+            )
+        )
+    s = motion.get("strength") or {}
+    if s:
+        text = f"percentile {s['percentile']:g}, enforced {'yes' if s['enforced'] else 'no'}"
+        if s.get("peak"):
+            pk = s["peak"]
+            text += f"; peak {100 * pk['utilization']:.1f} % ({pk['dof']}, frame {pk['frame']})"
+        text += f"; {s['frames_over_capacity']} frames over capacity"
+        rows.append(("strength", text))
+    return rows
+
+
+def _summary(motion: dict[str, Any], c: np.ndarray, t: np.ndarray, png: Path, md: Path) -> None:
+    rows = summary_lines(motion)
+    fig = _figure(PAGE_PX)
+    fig.text(0.06, 0.965, f"manikin report: {motion['task']}", fontsize=16, weight="bold", va="top")
+    y = 0.93
+    for label, text in rows[:48]:
+        fig.text(0.06, y, label, fontsize=8.5, weight="bold", va="top", family="monospace")
+        fig.text(0.27, y, text, fontsize=8.5, va="top", wrap=True)
+        y -= 0.034 if len(text) > 95 else 0.02
+        if y < 0.3:
+            break
+    ax = fig.add_axes((0.1, 0.05, 0.85, 0.2))
+    if c.size:
+        ax.plot(t, 100 * c, lw=1.2)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("clearance (cm)")
+    ax.grid(alpha=0.3)
+    _save(fig, png)
+    lines = [f"# manikin report: {motion['task']}", ""]
+    lines += [f"- **{label.strip()}**: {text}" for label, text in rows]
+    lines += ["", "Plots: joint_angles.png, utilization.png, clearance.png.", ""]
+    md.write_text("\n".join(lines), encoding="utf-8")
+
+
+def write_report(result: ResultDir, out: Path | None = None) -> list[Path]:
+    """Writes the report of ``result`` into ``out`` (default: the result's ``report/`` folder,
+    which ``manikin plan`` counts as its own); returns the files written."""
+    folder = out if out is not None else result.path / "report"
+    folder.mkdir(parents=True, exist_ok=True)
+    m = result.motion
+    t, q, util, c = _series(m)
+    paths = [folder / f for f in FILES]
+    _angles(m, t, q, paths[0])
+    _utilization(m, t, util, paths[1])
+    _clearance(m, t, c, paths[2])
+    _summary(m, c, t, paths[3], paths[4])
+    return paths

@@ -1,0 +1,121 @@
+"""``manikin view``: the browser player (``viewer/``) on a result directory.
+
+:func:`serve` serves the built player and the result's ``motion.json`` and ``motion.glb`` on
+127.0.0.1 (nothing else of the directory, and nothing to other machines); :func:`export_html`
+writes one self-contained HTML file, the player with the result embedded, that works offline
+from disk. The player only plays the files; it plans nothing.
+"""
+
+from __future__ import annotations
+
+import base64
+import http.server
+import json
+import os
+import threading
+import webbrowser
+from collections.abc import Callable
+from pathlib import Path
+
+from manikin.result import ResultDir
+
+PLAYER_ENV = "MANIKIN_VIEWER_DIST"
+"""Environment variable naming the built player's folder (default: ``viewer/dist`` of the
+source tree this package is installed from)."""
+
+
+class PlayerMissingError(Exception):
+    """The built player (``index.html``) is not where it should be."""
+
+
+def player_html() -> Path:
+    """The built player's ``index.html``; raises :class:`PlayerMissingError` when it is absent."""
+    env = os.environ.get(PLAYER_ENV)
+    folder = Path(env) if env else Path(__file__).resolve().parents[2] / "viewer" / "dist"
+    page = folder / "index.html"
+    if not page.is_file():
+        raise PlayerMissingError(
+            f"the browser player is not built (no {page}); run `scripts/setup`, which builds it with npm"
+            + (f", or point {PLAYER_ENV} at a built player" if not env else "")
+        )
+    return page
+
+
+def export_html(result: ResultDir, out: Path) -> int:
+    """Writes the player with ``result`` embedded to ``out``; returns the bytes written.
+
+    The caller refuses an existing ``out`` (nothing is overwritten silently)."""
+    page = player_html().read_text(encoding="utf-8")
+    glb = base64.b64encode(result.glb_path.read_bytes()).decode("ascii")
+    data = json.dumps({"motion": result.motion, "glb_base64": glb}, separators=(",", ":"))
+    # Inside <script>, "</" could end the element early: JSON allows "<\/" for it.
+    data = data.replace("</", "<\\/")
+    tag = f'<script id="manikin-data" type="application/json">{data}</script>\n'
+    marker = "</body>"
+    if marker not in page:
+        raise PlayerMissingError(f"{player_html()} has no </body>: rebuild the player with `scripts/setup`")
+    html = page.replace(marker, tag + marker, 1)
+    tmp = out.with_name(out.name + ".partial")
+    tmp.write_text(html, encoding="utf-8")
+    tmp.replace(out)
+    return len(html.encode("utf-8"))
+
+
+def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestHandler]:
+    files: dict[str, tuple[Path, str]] = {
+        "/": (page, "text/html; charset=utf-8"),
+        "/index.html": (page, "text/html; charset=utf-8"),
+        "/result/motion.json": (result.json_path, "application/json"),
+        "/result/motion.glb": (result.glb_path, "model/gltf-binary"),
+    }
+
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def do_GET(self) -> None:  # noqa: N802 (the http.server name)
+            path = self.path.split("?", 1)[0]
+            entry = files.get(path)
+            if entry is None:
+                self.send_error(404, "the player serves only itself and the result's motion files")
+                return
+            try:
+                body = entry[0].read_bytes()
+            except OSError as e:
+                self.send_error(500, f"cannot read {entry[0].name}: {e}")
+                return
+            self.send_response(200)
+            self.send_header("Content-Type", entry[1])
+            self.send_header("Content-Length", str(len(body)))
+            self.send_header("Cache-Control", "no-store")
+            self.end_headers()
+            self.wfile.write(body)
+
+        def log_message(self, format: str, *args: object) -> None:  # noqa: A002
+            pass
+
+    return Handler
+
+
+def serve(
+    result: ResultDir,
+    port: int = 0,
+    open_browser: bool = True,
+    on_ready: Callable[[str], None] | None = None,
+    stop: threading.Event | None = None,
+) -> None:
+    """Serves the player and ``result`` on 127.0.0.1:``port`` (0: a free port) until ``stop`` is
+    set or the process is interrupted. ``on_ready`` receives the address once it listens."""
+    page = player_html()
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", port), _handler(page, result))
+    url = f"http://127.0.0.1:{server.server_address[1]}/"
+    if on_ready is not None:
+        on_ready(url)
+    if open_browser:
+        try:
+            webbrowser.get().open(url)
+        except webbrowser.Error:
+            pass
+    if stop is not None:
+        threading.Thread(target=lambda: (stop.wait(), server.shutdown()), daemon=True).start()
+    try:
+        server.serve_forever(poll_interval=0.2)
+    finally:
+        server.server_close()

@@ -1,0 +1,231 @@
+// The 3-D view: the figure and its scene from `motion.glb`, played by the file's own animation,
+// with the display options (obstacles semi-transparent, exact collision shapes, links coloured
+// by strength utilization). Nothing here plans or moves anything the file does not say.
+
+import * as THREE from "three";
+import { GLTFLoader, type GLTF } from "three/examples/jsm/loaders/GLTFLoader.js";
+import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+import { ConvexGeometry } from "three/examples/jsm/geometries/ConvexGeometry.js";
+
+/** One exact shape of `extras.collision` (DESIGN 10), in its node's frame. */
+type CollisionShape =
+  | { type: "capsule"; a: number[]; b: number[]; radius: number }
+  | { type: "sphere"; center: number[]; radius: number }
+  | { type: "box"; center: number[]; half_extents: number[]; rotation: number[] }
+  | { type: "convex"; points: number[][] }
+  | { type: "mesh" };
+
+const vec = (p: number[] | undefined): THREE.Vector3 =>
+  new THREE.Vector3(p?.[0] ?? 0, p?.[1] ?? 0, p?.[2] ?? 0);
+
+/** A wireframe of one exact collision shape, or `null` for a shape type we do not know. */
+function shapeWire(s: CollisionShape, owner: THREE.Object3D): THREE.Object3D | null {
+  let geom: THREE.BufferGeometry;
+  const place = new THREE.Object3D();
+  switch (s.type) {
+    case "capsule": {
+      const a = vec(s.a);
+      const b = vec(s.b);
+      const len = a.distanceTo(b);
+      geom = new THREE.CapsuleGeometry(s.radius, len, 4, 12);
+      place.position.copy(a).add(b).multiplyScalar(0.5);
+      if (len > 1e-9) {
+        const dir = b.clone().sub(a).normalize();
+        place.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), dir);
+      }
+      break;
+    }
+    case "sphere":
+      geom = new THREE.SphereGeometry(s.radius, 16, 10);
+      place.position.copy(vec(s.center));
+      break;
+    case "box": {
+      const h = vec(s.half_extents);
+      geom = new THREE.BoxGeometry(2 * h.x, 2 * h.y, 2 * h.z);
+      place.position.copy(vec(s.center));
+      const r = s.rotation;
+      place.quaternion.set(r[0] ?? 0, r[1] ?? 0, r[2] ?? 0, r[3] ?? 1);
+      break;
+    }
+    case "convex":
+      geom = new ConvexGeometry(s.points.map(vec));
+      break;
+    case "mesh": {
+      const m = owner instanceof THREE.Mesh ? owner : null;
+      if (m === null) return null;
+      geom = (m.geometry as THREE.BufferGeometry).clone();
+      break;
+    }
+    default:
+      return null;
+  }
+  const line = new THREE.LineSegments(
+    new THREE.WireframeGeometry(geom),
+    new THREE.LineBasicMaterial({ color: 0x1565c0, transparent: true, opacity: 0.7 }),
+  );
+  geom.dispose();
+  place.add(line);
+  place.name = "collision-shape";
+  return place;
+}
+
+/** Utilization 0 -> green, 0.5 -> yellow, 1 and above -> red. */
+export function utilizationColour(u: number, out: THREE.Color): THREE.Color {
+  const x = Math.min(1, Math.max(0, u));
+  return out.setHSL((1 - x) * (1 / 3), 0.85, 0.5);
+}
+
+/** The loaded 3-D view. */
+export class View {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly camera: THREE.PerspectiveCamera;
+  readonly scene = new THREE.Scene();
+  readonly controls: OrbitControls;
+  readonly duration: number;
+  private readonly mixer: THREE.AnimationMixer;
+  /** Link name -> the link's meshes (each with a material of its own). */
+  private readonly links = new Map<string, THREE.Mesh[]>();
+  private readonly baseColour = new Map<string, THREE.Color>();
+  private readonly obstacleMaterials: THREE.MeshStandardMaterial[] = [];
+  private readonly collisionWires: THREE.Object3D[] = [];
+
+  private constructor(canvas: HTMLCanvasElement, gltf: GLTF) {
+    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(2, window.devicePixelRatio));
+    this.scene.background = new THREE.Color(0xf3f4f6);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 2.0));
+    const sun = new THREE.DirectionalLight(0xffffff, 2.0);
+    sun.position.set(3, 6, 4);
+    this.scene.add(sun);
+    this.scene.add(gltf.scene);
+
+    const figure = gltf.scene.getObjectByName("figure");
+    const obstacles = gltf.scene.getObjectByName("scene");
+    const ownMaterials = (node: THREE.Object3D): THREE.Mesh[] => {
+      const meshes: THREE.Mesh[] = [];
+      node.traverse((o) => {
+        if (o instanceof THREE.Mesh) {
+          o.material = (o.material as THREE.MeshStandardMaterial).clone();
+          meshes.push(o);
+        }
+      });
+      return meshes;
+    };
+    figure?.children.forEach((c) => {
+      const meshes = ownMaterials(c);
+      const first = meshes[0];
+      if (first !== undefined) {
+        this.links.set(c.name, meshes);
+        this.baseColour.set(c.name, (first.material as THREE.MeshStandardMaterial).color.clone());
+      }
+    });
+    obstacles?.children.forEach((c) => {
+      if (c.name === "floor") return;
+      for (const m of ownMaterials(c)) this.obstacleMaterials.push(m.material as THREE.MeshStandardMaterial);
+    });
+    gltf.scene.traverse((o) => {
+      const shapes = (o.userData as { collision?: CollisionShape[] }).collision;
+      if (!Array.isArray(shapes)) return;
+      for (const s of shapes) {
+        const w = shapeWire(s, o);
+        if (w !== null) {
+          w.visible = false;
+          o.add(w);
+          this.collisionWires.push(w);
+        }
+      }
+    });
+
+    this.mixer = new THREE.AnimationMixer(gltf.scene);
+    const clip = gltf.animations[0];
+    this.duration = clip?.duration ?? 0;
+    if (clip !== undefined) {
+      const action = this.mixer.clipAction(clip);
+      action.setLoop(THREE.LoopOnce, 1);
+      action.clampWhenFinished = true;
+      action.play();
+    }
+
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
+    this.controls = new OrbitControls(this.camera, canvas);
+    this.frame(figure ?? gltf.scene, obstacles);
+    this.controls.addEventListener("change", () => this.render());
+  }
+
+  /** Parses `glb` and builds the view on `canvas`. */
+  static async load(canvas: HTMLCanvasElement, glb: ArrayBuffer): Promise<View> {
+    const gltf = await new GLTFLoader().parseAsync(glb, "");
+    return new View(canvas, gltf);
+  }
+
+  /** Points the camera at the figure, far enough to see it and what is near it. */
+  private frame(figure: THREE.Object3D, obstacles: THREE.Object3D | undefined): void {
+    this.mixer.setTime(0);
+    const box = new THREE.Box3().setFromObject(figure);
+    const centre = box.getCenter(new THREE.Vector3());
+    const size = box.getSize(new THREE.Vector3());
+    let radius = Math.max(size.x, size.y, size.z, 0.5);
+    if (obstacles !== undefined) {
+      const all = new THREE.Box3().setFromObject(obstacles);
+      const reach = all.isEmpty() ? 0 : all.getSize(new THREE.Vector3()).length() * 0.35;
+      radius = Math.max(radius, Math.min(reach, 4 * radius));
+    }
+    this.controls.target.copy(centre);
+    this.camera.position.copy(centre).add(new THREE.Vector3(1.3, 0.7, 1.6).multiplyScalar(radius * 0.8));
+    this.camera.near = radius / 100;
+    this.camera.far = radius * 100;
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+  }
+
+  /** Sizes the drawing buffer to the canvas's box. */
+  resize(): void {
+    const c = this.renderer.domElement;
+    const w = Math.max(1, c.clientWidth);
+    const h = Math.max(1, c.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  /** Poses the scene at time `t` (s) of the file's animation. */
+  setTime(t: number): void {
+    this.mixer.setTime(Math.min(Math.max(0, t), this.duration));
+  }
+
+  /** Colours each link by its largest utilization (`null`: base colour). */
+  colourLinks(utilByLink: Map<string, number> | null): void {
+    const c = new THREE.Color();
+    for (const [name, meshes] of this.links) {
+      const u = utilByLink?.get(name);
+      const base = this.baseColour.get(name);
+      for (const mesh of meshes) {
+        const m = mesh.material as THREE.MeshStandardMaterial;
+        if (u !== undefined) m.color.copy(utilizationColour(u, c));
+        else if (base !== undefined) m.color.copy(base);
+      }
+    }
+  }
+
+  setObstaclesTransparent(on: boolean): void {
+    for (const m of this.obstacleMaterials) {
+      m.transparent = on;
+      m.opacity = on ? 0.3 : 1;
+      m.depthWrite = !on;
+      m.needsUpdate = true;
+    }
+  }
+
+  setCollisionShapesVisible(on: boolean): void {
+    for (const w of this.collisionWires) w.visible = on;
+  }
+
+  /** How many exact collision shapes were rebuilt from the file. */
+  get collisionShapeCount(): number {
+    return this.collisionWires.length;
+  }
+
+  render(): void {
+    this.renderer.render(this.scene, this.camera);
+  }
+}
