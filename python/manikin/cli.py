@@ -304,7 +304,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
             out = Path(args.export_html)
             if out.exists() and not args.force:
                 raise _ExitError(
-                    f"`{out}` exists; choose another file or pass --force to replace it (nothing was written)",
+                    f"`{out}` exists; choose another file or pass --force to replace it "
+                    "(nothing was written)",
                     exitcodes.OUTPUT_EXISTS,
                 )
             if out.is_dir():
@@ -399,8 +400,9 @@ def build_parser() -> argparse.ArgumentParser:
         "plan",
         help="plan a task and write the motion",
         description="Plan a collision-free motion for a task (Ching & Badler's Control algorithm) "
-        "and write motion.json, motion.glb, motion.bvh, motion.csv and timing.json into the output directory. A directory "
-        "holding files manikin did not write is refused: nothing is overwritten silently.",
+        "and write motion.json, motion.glb, motion.bvh, motion.csv and timing.json into the output "
+        "directory. A directory holding files manikin did not write is refused: nothing is "
+        "overwritten silently.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -427,7 +429,9 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("dir", metavar="DIR", help="result directory (written by manikin plan)")
     v.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (0: a free one)")
     v.add_argument("--no-browser", action="store_true", help="print the address, do not open a browser")
-    v.add_argument("--export-html", metavar="FILE", help="write a self-contained HTML player instead of serving")
+    v.add_argument(
+        "--export-html", metavar="FILE", help="write a self-contained HTML player instead of serving"
+    )
     v.add_argument("--force", action="store_true", help="with --export-html: replace FILE if it exists")
     v.set_defaults(func=_cmd_view)
     r = sub.add_parser(

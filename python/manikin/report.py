@@ -14,11 +14,11 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402 (the backend is chosen first)
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
 
-from manikin.result import ResultDir  # noqa: E402
+from manikin.result import ResultDir
 
 DPI = 100
 PLOT_PX = (1200, 600)
@@ -108,7 +108,9 @@ def _clearance(motion: dict[str, Any], t: np.ndarray, c: np.ndarray, path: Path)
         ax.plot(t, 100 * c, lw=1.5, color="tab:blue")
         k = int(np.argmin(c))
         ax.plot([t[k]], [100 * c[k]], "o", color="crimson")
-        ax.set_title(f"clearance to the nearest obstacle or link; smallest {100 * c[k]:.2f} cm at {t[k]:.2f} s")
+        ax.set_title(
+            f"clearance to the nearest obstacle or link; smallest {100 * c[k]:.2f} cm at {t[k]:.2f} s"
+        )
     else:
         _note(ax, "no motion")
     ax.set_xlabel("time (s)")
@@ -123,7 +125,8 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
     fig = motion.get("figure") or {}
     body = fig.get("body")
     rows: list[tuple[str, str]] = [("task", str(motion["task"])), ("seed", str(motion.get("seed")))]
-    figure = f"{fig.get('name', '?')}, {fig.get('links', '?')} links, {fig.get('dofs', len(motion['dofs']))} DOFs"
+    n_dofs = fig.get("dofs", len(motion["dofs"]))
+    figure = f"{fig.get('name', '?')}, {fig.get('links', '?')} links, {n_dofs} DOFs"
     if body:
         figure += f"; {body['sex']}, stature {body['stature_m']:.3f} m, mass {body['mass_kg']:.1f} kg"
     rows.append(("figure", figure))
@@ -149,7 +152,8 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
         (
             "plan",
             f"{st.get('dofs_moved', '?')} DOFs moved in {len(groups)} groups; "
-            f"{st.get('cells_evaluated', 0):,} cells evaluated, {st.get('collision_checks', 0):,} collision checks",
+            f"{st.get('cells_evaluated', 0):,} cells evaluated, "
+            f"{st.get('collision_checks', 0):,} collision checks",
         )
     )
     if st.get("planar"):
@@ -160,7 +164,8 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
             (
                 f"  {g['name']}",
                 f"{g['dofs']} DOFs, {g['cells_evaluated']:,} cells ({g['cells_free']:,} free), "
-                f"{g['collision_checks']:,} checks, attempt {g['attempt']}" + (", FAILED" if g.get("failed") else ""),
+                f"{g['collision_checks']:,} checks, attempt {g['attempt']}"
+                + (", FAILED" if g.get("failed") else ""),
             )
         )
     s = motion.get("strength") or {}

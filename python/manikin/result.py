@@ -41,7 +41,9 @@ def open_result(directory: str | Path) -> ResultDir:
         raise NotAResultError(f"`{d}` is not a directory; give a directory written by `manikin plan -o DIR`")
     js = d / "motion.json"
     if not js.is_file():
-        raise NotAResultError(f"`{d}` has no motion.json; is it a directory written by `manikin plan -o DIR`?")
+        raise NotAResultError(
+            f"`{d}` has no motion.json; is it a directory written by `manikin plan -o DIR`?"
+        )
     try:
         motion = json.loads(js.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:

@@ -70,7 +70,7 @@ def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestH
     }
 
     class Handler(http.server.BaseHTTPRequestHandler):
-        def do_GET(self) -> None:  # noqa: N802 (the http.server name)
+        def do_GET(self) -> None:
             path = self.path.split("?", 1)[0]
             entry = files.get(path)
             if entry is None:
@@ -88,7 +88,7 @@ def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestH
             self.end_headers()
             self.wfile.write(body)
 
-        def log_message(self, format: str, *args: object) -> None:  # noqa: A002
+        def log_message(self, format: str, *args: object) -> None:
             pass
 
     return Handler
@@ -114,7 +114,13 @@ def serve(
         except webbrowser.Error:
             pass
     if stop is not None:
-        threading.Thread(target=lambda: (stop.wait(), server.shutdown()), daemon=True).start()
+        stop_event = stop
+
+        def watch() -> None:
+            stop_event.wait()
+            server.shutdown()
+
+        threading.Thread(target=watch, daemon=True).start()
     try:
         server.serve_forever(poll_interval=0.2)
     finally:

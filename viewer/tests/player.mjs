@@ -73,6 +73,17 @@ try {
   const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
   const errors = [];
   page.on("pageerror", (e) => errors.push(String(e)));
+  // A page opened from disk must work offline: any request off the disk fails the test.
+  const offline = url.startsWith("file:");
+  const remote = [];
+  if (offline) {
+    await page.route("**/*", (route) => {
+      const u = route.request().url();
+      if (u.startsWith("file:") || u.startsWith("data:") || u.startsWith("blob:")) return route.continue();
+      remote.push(u);
+      return route.abort();
+    });
+  }
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.state === "ready" || document.body.dataset.state === "error", null, {
     timeout: 60000,
@@ -142,6 +153,8 @@ try {
     await page.screenshot({ path: join(shots, "player.png") });
   }
   if (errors.length) fail(`page errors: ${errors.join("; ")}`);
+  if (remote.length) fail(`the page asked the network for ${remote.join(", ")}`);
+  out.offline = offline;
   console.log(JSON.stringify(out));
 } catch (e) {
   if (!process.exitCode) {

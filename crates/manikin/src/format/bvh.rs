@@ -25,7 +25,7 @@
 //!   has frames, `Frame Time` = duration / (frames - 1)), interpolating joint angles and the root
 //!   pose linearly between the neighbouring played-back frames (the segments the final exact
 //!   check verified). Values are printed with 4 decimals (degrees, and metres to 0.1 mm) and
-//!   6 decimals for the frame time.
+//!   9 decimals for the frame time (so that frame k's time, k times it, stays exact to 1 µs).
 
 use std::fmt::Write;
 
@@ -197,7 +197,7 @@ pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, Bv
     } else {
         m.frame_time_s
     };
-    let _ = writeln!(s, "MOTION\nFrames: {n}\nFrame Time: {frame_time:.6}");
+    let _ = writeln!(s, "MOTION\nFrames: {n}\nFrame Time: {frame_time:.9}");
     for k in 0..n {
         let c = sample(m, frame_time * k as f64);
         let p = y_up(Vec3::new(c.root.x_m, c.root.y_m, c.root.z_m));
@@ -246,7 +246,11 @@ mod tests {
 
     #[test]
     fn every_human_dof_has_a_channel() {
-        let fig = crate::model::build_human(&crate::model::BodyParameters::default()).unwrap();
-        assert_eq!(channels(&fig).unwrap().len(), fig.dof_count());
+        let fig = crate::model::build_human(&crate::model::BodyParameters::default())
+            .expect("the default human builds");
+        assert_eq!(
+            channels(&fig).expect("principal axes").len(),
+            fig.dof_count()
+        );
     }
 }

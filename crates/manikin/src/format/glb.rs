@@ -228,7 +228,14 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
     // The animation.
     let mut animations = Vec::new();
     if !frames.is_empty() {
-        let times: Vec<f32> = frame_times.iter().map(|t| *t as f32).collect();
+        // glTF wants strictly increasing input times; two frames a hair apart in time can round
+        // to the same 32-bit float, so such a frame is moved to the next float (< 1 µs).
+        let mut times: Vec<f32> = frame_times.iter().map(|t| *t as f32).collect();
+        for k in 1..times.len() {
+            if times[k] <= times[k - 1] {
+                times[k] = f32::from_bits(times[k - 1].to_bits() + 1);
+            }
+        }
         let input = b.floats(&times, "SCALAR", 1, None, true);
         let n_links = fig.links().len();
         let mut tr: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 3); n_links];

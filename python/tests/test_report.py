@@ -1,0 +1,51 @@
+"""``manikin report``: the PNG plots and the one-page summary of a planned example."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from manikin import exitcodes, report
+
+from .conftest import run_cli
+
+
+def test_report_writes_images_of_the_expected_size(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    r = run_cli("report", str(planned("shelf-lift")), "-o", str(out))
+    assert r.code == 0, r.err
+    sizes = {
+        "joint_angles.png": report.PLOT_PX,
+        "utilization.png": report.PLOT_PX,
+        "clearance.png": report.PLOT_PX,
+        "summary.png": report.PAGE_PX,
+    }
+    for name, size in sizes.items():
+        with Image.open(out / name) as im:
+            assert im.format == "PNG" and im.size == size, (name, im.size)
+            px = np.asarray(im.convert("L"), dtype=float)
+        # Not empty: a good share of the page is ink (lines, text), and it is not all one colour.
+        ink = float((px < 200).mean())
+        assert 0.005 < ink < 0.6, (name, ink)
+    md = (out / "summary.md").read_text()
+    for word in ("shelf-lift", "verification", "collision-free", "cells evaluated", "strength"):
+        assert word in md, word
+
+
+def test_report_defaults_to_the_result_folder_and_runs_again(planned: Callable[[str], Path]) -> None:
+    d = planned("two-apertures")
+    for _ in range(2):
+        r = run_cli("report", str(d))
+        assert r.code == 0, r.err
+    assert sorted(p.name for p in (d / "report").iterdir()) == sorted(report.FILES)
+
+
+def test_report_refuses_a_folder_of_other_files(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("mine")
+    r = run_cli("report", str(planned("two-apertures")), "-o", str(tmp_path))
+    assert r.code == exitcodes.OUTPUT_EXISTS
+    assert (tmp_path / "notes.txt").read_text() == "mine"
+    assert not (tmp_path / "summary.png").exists()

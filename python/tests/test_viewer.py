@@ -1,0 +1,137 @@
+"""The browser player and ``manikin view``: a Playwright test (playwright-core driving Debian's
+chromium, ``viewer/tests/player.mjs``) on a planned example, served by ``manikin view`` and as
+an exported single HTML file opened from disk; ``motion.glb`` of every example against the
+Khronos glTF validator; and ``view``'s errors and exit codes."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from pathlib import Path
+
+import pytest
+
+from manikin import exitcodes
+
+from .conftest import EXAMPLE_NAMES, ROOT, run_cli
+
+VIEWER = ROOT / "viewer"
+NODE = shutil.which("node") or "node"
+
+
+def _node(script: str, *args: str, timeout: float = 180) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [NODE, str(VIEWER / "tests" / script), *args],
+        capture_output=True,
+        text=True,
+        cwd=VIEWER,
+        timeout=timeout,
+    )
+
+
+@pytest.fixture(scope="module")
+def served(planned: Callable[[str], Path]) -> Iterator[str]:
+    """``manikin view`` on the lift (it has strength data to colour by), its address."""
+    exe = Path(sys.executable).parent / "manikin"
+    p = subprocess.Popen(
+        [str(exe), "view", str(planned("shelf-lift")), "--no-browser"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "COLUMNS": "250"},
+    )
+    try:
+        assert p.stdout is not None
+        line = p.stdout.readline()
+        err = p.stderr.read() if p.poll() is not None and p.stderr else ""
+        assert "http://127.0.0.1:" in line, (line, err)
+        yield line[line.index("http://") :].split()[0]
+    finally:
+        p.terminate()
+        p.wait(timeout=10)
+
+
+def _check_player(url: str, shots: Path) -> dict[str, object]:
+    r = _node("player.mjs", url, str(shots))
+    assert r.returncode == 0, r.stderr + r.stdout
+    out: dict[str, object] = json.loads(r.stdout.strip().splitlines()[-1])
+    assert (shots / "player.png").stat().st_size > 10_000
+    return out
+
+
+def test_player_served_by_manikin_view(served: str, tmp_path: Path) -> None:
+    out = _check_player(served, tmp_path)
+    assert out["plots"] == 3  # angles, utilization (the lift has strength data), clearance
+    assert isinstance(out["scrub_changed_pixels"], int) and out["scrub_changed_pixels"] >= 200
+
+
+def test_view_serves_only_the_player_and_the_result(served: str) -> None:
+    import urllib.error
+    import urllib.request
+
+    with urllib.request.urlopen(served + "result/motion.json") as r:
+        assert json.loads(r.read())["format"] == "manikin.motion"
+    with pytest.raises(urllib.error.HTTPError) as e:
+        urllib.request.urlopen(served + "result/motion.csv")
+    assert e.value.code == 404
+
+
+def test_exported_html_plays_from_disk(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    page = tmp_path / "lift.html"
+    r = run_cli("view", str(planned("shelf-lift")), "--export-html", str(page))
+    assert r.code == 0, r.err
+    html = page.read_text()
+    assert 'id="manikin-data"' in html and "<script" in html
+    out = _check_player(page.as_uri(), tmp_path / "shots")
+    assert out["plots"] == 3
+
+
+def test_export_html_refuses_an_existing_file(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    page = tmp_path / "mine.html"
+    page.write_text("my notes")
+    r = run_cli("view", str(planned("two-apertures")), "--export-html", str(page))
+    assert r.code == exitcodes.OUTPUT_EXISTS
+    assert "--force" in r.err
+    assert page.read_text() == "my notes"
+
+
+def test_view_of_a_directory_that_is_not_a_result(tmp_path: Path) -> None:
+    r = run_cli("view", str(tmp_path / "nope"))
+    assert r.code == exitcodes.NOT_A_RESULT and "does not exist" in r.err
+    (tmp_path / "motion.json").write_text("{not json")
+    r = run_cli("view", str(tmp_path), "--no-browser")
+    assert r.code == exitcodes.NOT_A_RESULT and "cannot be read as JSON" in r.err
+    empty = {"format": "manikin.motion", "version": 1, "dofs": [], "frames": []}
+    (tmp_path / "motion.json").write_text(json.dumps(empty))
+    r = run_cli("view", str(tmp_path), "--no-browser")
+    assert r.code == exitcodes.NOT_A_RESULT and "no motion.glb" in r.err
+
+
+def test_view_without_a_built_player(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    exe = Path(sys.executable).parent / "manikin"
+    env = {**os.environ, "MANIKIN_VIEWER_DIST": str(tmp_path / "empty"), "COLUMNS": "250"}
+    p = subprocess.run(
+        [str(exe), "view", str(planned("two-apertures")), "--export-html", str(tmp_path / "x.html")],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+    )
+    assert p.returncode == exitcodes.NO_PLAYER, p.stderr
+    assert "not built" in p.stderr
+    assert not (tmp_path / "x.html").exists()
+
+
+@pytest.mark.parametrize("name", EXAMPLE_NAMES)
+def test_glb_passes_the_khronos_validator(name: str, planned: Callable[[str], Path]) -> None:
+    r = _node("validate-glb.mjs", str(planned(name) / "motion.glb"))
+    report = json.loads(r.stdout)
+    errors = [m for m in report["issues"]["messages"] if m["severity"] == 0]
+    assert report["issues"]["numErrors"] == 0, errors
+    assert r.returncode == 0
+    assert report["info"]["animationCount"] == 1
+    assert report["info"]["totalVertexCount"] > 1000
