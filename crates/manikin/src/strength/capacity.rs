@@ -17,22 +17,33 @@
 //!   anatomical position, which are our DOFs' conventions. Peak = `(c1 + z SD) m g h`.
 //! * **Trunk, shoulder, elbow, forearm and wrist**: the whole-body "gymnast" set of maximum
 //!   isometric torques (one elite male gymnast, 69.6 kg, 1.732 m; RBDL muscle addon,
-//!   `Millard2016TorqueMuscle`, table `GymnastWholeBody`, which compiles Jackson, M. I. (2010),
-//!   PhD thesis, Loughborough University, for shoulder and wrist flexion/extension and hip and
-//!   knee; Kentel, B. B., King, M. A. & Mitchell, S. R. (2011), *J Appl Biomech* 27(4), 345-354,
-//!   for shoulder rotations, elbow, forearm and wrist deviation; and Raschke, U. & Chaffin, D. B.
-//!   (1996) with Beimborn, D. S. & Morrissey, M. C. (1988) for the lumbar spine). We use the peak
-//!   values only (constant in angle: the set's angle curves use conventions we do not map), and
-//!   scale them from that one athlete to a population: (1) normalized by his m g h; (2) times
-//!   0.8965, the geometric mean of the ratios of Anderson's young-male means to the gymnast's own
-//!   hip and knee values (hip extension 1.083, hip flexion 0.849, knee extension 0.675, knee
-//!   flexion 1.041); (3) for women, times 0.592: upper-body strength of women is about half that
-//!   of men in absolute terms ("Isokinetic muscle strength parameters for shoulder movements",
-//!   *Clin Biomech* 1989, doi:10.1016/0268-0033(89)90046-6), divided by the ratio of body mass x
-//!   stature of de Leva's (1996) reference woman (61.9 kg, 1.735 m) to his reference man
-//!   (73.0 kg, 1.741 m); (4) a coefficient of variation of 0.25 for the percentile, the middle of
-//!   the 0.20 to 0.30 of the meta-analysis of Benfica, P. A. et al. (2018), Reference values for
-//!   muscle strength, *Braz J Phys Ther* 22(5), 355-369.
+//!   `Millard2016TorqueMuscle`, table `GymnastWholeBody`, published with Millard, M.,
+//!   Kleesattel, A. L., Harant, M. & Mombaur, K. (2019), *J Biomech* 89, 11-20; it compiles
+//!   Jackson, M. I. (2010), PhD thesis, Loughborough University, for shoulder and wrist
+//!   flexion/extension and hip and knee; Kentel, B. B., King, M. A. & Mitchell, S. R. (2011),
+//!   *J Appl Biomech* 27(4), 345-354, for shoulder rotations, elbow, forearm and wrist deviation;
+//!   and Raschke, U. & Chaffin, D. B. (1996) with Beimborn, D. S. & Morrissey, M. C. (1988) for
+//!   the lumbar spine). Peaks are scaled from that one athlete to a population: (1) normalized
+//!   by his m g h; (2) times 0.8965, the geometric mean of the ratios of Anderson's young-male
+//!   means to the gymnast's own hip and knee values (hip extension 1.083, hip flexion 0.849, knee
+//!   extension 0.675, knee flexion 1.041); (3) for women, times 0.592: upper-body strength of
+//!   women is about half that of men in absolute terms ("Isokinetic muscle strength parameters
+//!   for shoulder movements", *Clin Biomech* 1989, doi:10.1016/0268-0033(89)90046-6), divided by
+//!   the ratio of body mass x stature of de Leva's (1996) reference woman (61.9 kg, 1.735 m) to
+//!   his reference man (73.0 kg, 1.741 m); (4) a coefficient of variation of 0.25 for the
+//!   percentile, the middle of the 0.20 to 0.30 of the meta-analysis of Benfica, P. A. et al.
+//!   (2018), Reference values for muscle strength, *Braz J Phys Ther* 22(5), 355-369.
+//!
+//!   **Angle dependence** ([`GYMNAST_ANGLE`]): the addon's earlier release gives the same set
+//!   "translated into the parameterization that Anderson et al. used" (its Anderson-form
+//!   `GymnastWholeBody` table: `c1`..`c6` per joint and direction), so its `c2` and `c3` are
+//!   used with Anderson's angle convention: flexion positive, 0 in the anatomical position,
+//!   one angle for both directions of a joint. That convention is unambiguous for shoulder,
+//!   elbow and wrist flexion/extension, which are our DOFs' conventions, and for the forearm
+//!   (both peaks are within 12 degrees of neutral, so its sign hardly matters); those curves
+//!   vary with angle. Its sign is not stated for shoulder rotation and wrist deviation, and the
+//!   two readings put one of each pair's peaks on the shortened side of the muscle: those stay
+//!   constant at their peak, and so does the lumbar spine (no angle data in that table).
 //! * **No source here** (no capacity: never limiting, reported as unmodelled): lumbar lateral
 //!   bending and rotation, the thoracic spine, the neck, the clavicles, shoulder abduction and
 //!   adduction, hip abduction and rotation, ankle inversion. A task can give any DOF a capacity
@@ -142,6 +153,18 @@ const GYMNAST_PEAK_NM: [(&str, bool, f64); 14] = [
     ("lumbar_flexion", true, 211.65),
     ("lumbar_flexion", false, 687.864),
 ];
+/// `c2` (1/rad) and `c3` (rad) of the Anderson-form gymnast table (see the module docs), for
+/// the DOFs whose angle convention is Anderson's: `(dof suffix, positive?, c2, c3)`.
+const GYMNAST_ANGLE: [(&str, bool, f64, f64); 8] = [
+    ("shoulder_{s}_flexion", true, 0.69592, 0.89012),
+    ("shoulder_{s}_flexion", false, 0.49026, 2.1468),
+    ("elbow_{s}_flexion", true, 0.27207, 0.33),
+    ("elbow_{s}_flexion", false, 0.75333, 1.6432),
+    ("forearm_{s}_pronation", true, 0.99346, -0.21239),
+    ("forearm_{s}_pronation", false, 0.73677, -0.2092),
+    ("wrist_{s}_flexion", true, 0.52478, 0.66323),
+    ("wrist_{s}_flexion", false, 0.64609, 1.5533),
+];
 /// The gymnast's body mass (kg) and stature (m).
 const GYMNAST_M_H: (f64, f64) = (69.6, 1.732);
 /// From the gymnast to Anderson et al.'s young men (see the module docs).
@@ -247,15 +270,22 @@ impl StrengthModel {
         let spread = (1.0 + z * UPPER_BODY_CV).max(0.05);
         for (name, positive, torque) in GYMNAST_PEAK_NM {
             let peak = torque / gymnast_mgh * GYMNAST_TO_POPULATION * sex_ratio * spread * mgh;
+            let angle = GYMNAST_ANGLE
+                .iter()
+                .find(|(n, p, _, _)| *n == name && *p == positive);
+            let (c2, c3_rad, source) = match angle {
+                Some(&(_, _, c2, c3)) => (c2, c3, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Millard et al. 2019), Anderson-form angle curve, scaled to the population"),
+                None => (0.0, 0.0, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Raschke & Chaffin 1996), peak only, scaled to the population"),
+            };
             m.set_named(
                 figure,
                 name,
                 positive,
                 Curve {
                     peak_nm: peak,
-                    c2: 0.0,
-                    c3_rad: 0.0,
-                    source: "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Raschke & Chaffin 1996), scaled to the population",
+                    c2,
+                    c3_rad,
+                    source,
                 },
             );
         }
@@ -340,6 +370,25 @@ mod tests {
         );
         // about 96 N m for a 73 kg, 1.741 m man's elbow flexors
         assert!((60.0..100.0).contains(&p50), "{p50}");
+        // the gymnast set's Anderson-form angle curves: shoulder flexion peaks at c3 = 0.890 rad
+        // and is cos(0.696 x 0.890) of that with the arm at the side; elbow extension peaks at
+        // 1.643 rad of flexion and is cos(0.753 x 1.643) of that with the elbow straight
+        let sh = fig.dof_by_name("shoulder_l_flexion").expect("dof");
+        let sh_peak = m.capacity(sh, 0.89012, 1.0).expect("data");
+        let sh_side = m.capacity(sh, 0.0, 1.0).expect("data");
+        assert!((sh_side / sh_peak - (0.69592f64 * 0.89012).cos()).abs() < 1e-9);
+        assert!(m.capacity(sh, 2.0, 1.0).expect("data") < sh_peak);
+        let ext_peak = m.capacity(elbow, 1.6432, -1.0).expect("data");
+        let ext_straight = m.capacity(elbow, 0.0, -1.0).expect("data");
+        assert!((ext_straight / ext_peak - (0.75333f64 * 1.6432).cos()).abs() < 1e-9);
+        // no stated sign convention: shoulder rotation and wrist deviation stay constant
+        for name in ["shoulder_l_rotation", "wrist_r_deviation"] {
+            let d = fig.dof_by_name(name).expect("dof");
+            for dir in [1.0, -1.0] {
+                let a = m.capacity(d, -0.5, dir).expect("data");
+                assert_eq!(a, m.capacity(d, 0.5, dir).expect("data"), "{name}");
+            }
+        }
         // no data: no capacity
         let neck = fig.dof_by_name("neck_flexion").expect("dof");
         assert!(m.capacity(neck, 0.0, 1.0).is_none());
