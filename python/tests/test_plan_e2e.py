@@ -255,7 +255,8 @@ def test_python_api_plans_and_saves(tmp_path: Path) -> None:
     assert np.allclose(result.q[0], task.start_q) and np.allclose(result.q[-1], task.goal_q)
     assert result.stats["cells_evaluated"] > 0 and max(seen) >= 2
     written = result.save(tmp_path / "api")
-    assert {p.name for p in written} == {"motion.json", "motion.glb", "motion.bvh", "motion.csv", "timing.json"}
+    names = {p.name for p in written}
+    assert names == {"motion.json", "motion.glb", "motion.bvh", "motion.csv", "timing.json"}
     assert result.skipped_outputs == []
     assert (tmp_path / "api" / "motion.json").read_text() == result.motion_json()
 

@@ -2,7 +2,14 @@
 a small, weak figure lifting loads on ``examples/shelf-lift.toml``. The distance-only plan goes
 over the figure's strength; the enforced plan stays within it at every frame and is still
 verified collision-free by coal from the GLB; a load nobody can hold ends with the
-strength-infeasible status naming the DOF; a comfort weight lowers the mean utilization."""
+strength-infeasible status naming the DOF; a comfort weight lowers the mean utilization.
+
+With shoulder flexion capacity falling with elevation (the gymnast set's angle curve), this
+figure's lift is limited by the goal itself (boxes on the shelf, arms raised): any load that
+makes the path exceed also makes the goal unholdable. So the figure also has weak left wrist
+extensors, given in the task as a user capacity (1 N m, against 3.4 N m from the population
+data): the distance-only path turns the left wrist into extension under load, which start and
+goal do not."""
 
 from __future__ import annotations
 
@@ -20,15 +27,34 @@ from .conftest import EXAMPLES, run_cli
 from .test_plan_e2e import verify_glb
 
 SHELF = str(EXAMPLES / "shelf-lift.toml")
-# A 5th-percentile-strength woman of 1.60 m and 52 kg, a 2.8 kg box in each hand.
+# A 5th-percentile-strength woman of 1.60 m and 52 kg, a 2 kg box in each hand.
 WEAK_FIGURE = [
     "figure.sex=female",
     "figure.stature_m=1.60",
     "figure.mass_kg=52",
     "strength.percentile=5",
-    "scene.objects[0].mass_kg=2.8",
-    "scene.objects[1].mass_kg=2.8",
+    "scene.objects[0].mass_kg=2.0",
+    "scene.objects[1].mass_kg=2.0",
 ]
+
+
+WEAK_WRIST = """
+[[strength.capacity]]
+dof = "wrist_l_flexion"
+direction = "negative"
+peak_nm = 1.0
+"""
+
+
+def _weak_wrist_task(folder: Path) -> str:
+    """``shelf-lift.toml`` with the weak left wrist, written into ``folder``."""
+    text = (EXAMPLES / "shelf-lift.toml").read_text()
+    mesh = EXAMPLES / "meshes" / "chest.obj"
+    assert 'file = "meshes/chest.obj"' in text
+    text = text.replace('file = "meshes/chest.obj"', f"file = {json.dumps(str(mesh))}")
+    path = folder / "shelf-lift-weak-wrist.toml"
+    path.write_text(text + WEAK_WRIST)
+    return str(path)
 
 
 def _sets(items: list[str]) -> list[str]:
@@ -48,8 +74,10 @@ def plans(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], tuple[Pat
 
     def get(name: str) -> tuple[Path, dict[str, Any]]:
         if name not in cache:
-            out = tmp_path_factory.mktemp(name) / "r"
-            r = run_cli("plan", SHELF, "-o", str(out), "--quiet", *_sets(WEAK_FIGURE + variants[name]))
+            folder = tmp_path_factory.mktemp(name)
+            out = folder / "r"
+            task = _weak_wrist_task(folder)
+            r = run_cli("plan", task, "-o", str(out), "--quiet", *_sets(WEAK_FIGURE + variants[name]))
             assert r.code == 0, (r.code, r.err)
             cache[name] = (out, json.loads((out / "motion.json").read_text()))
         return cache[name]
@@ -68,6 +96,8 @@ def test_the_distance_only_plan_exceeds_the_weak_figures_strength(plans: Callabl
     assert np.nanmax(u) > 1.0
     assert motion["strength"]["frames_over_capacity"] > 0
     assert motion["strength"]["peak"]["utilization"] > 1.0
+    # start and goal are within strength: it is the path that goes over
+    assert np.nanmax(u[0]) <= 1.0 and np.nanmax(u[-1]) <= 1.0
 
 
 def test_the_enforced_plan_stays_within_strength_and_is_verified_by_coal(plans: Callable[..., Any]) -> None:

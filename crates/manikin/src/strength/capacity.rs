@@ -41,7 +41,11 @@
 //!   one angle for both directions of a joint. That convention is unambiguous for shoulder,
 //!   elbow and wrist flexion/extension, which are our DOFs' conventions, and for the forearm
 //!   (both peaks are within 12 degrees of neutral, so its sign hardly matters); those curves
-//!   vary with angle. Its sign is not stated for shoulder rotation and wrist deviation, and the
+//!   vary with angle, except where a curve's peak lies outside the DOF's range of motion: the
+//!   fit is not data there, and wrist extension's (peak at 89 degrees of flexion, the range
+//!   ending at 80) would leave an average man 24 % of his peak at 29 degrees of extension, so
+//!   an everyday 5 kg carry would read as 2.4 times his strength; such a curve stays constant
+//!   at its peak. Its sign is not stated for shoulder rotation and wrist deviation, and the
 //!   two readings put one of each pair's peaks on the shortened side of the muscle: those stay
 //!   constant at their peak, and so does the lumbar spine (no angle data in that table).
 //! * **No source here** (no capacity: never limiting, reported as unmodelled): lumbar lateral
@@ -273,21 +277,30 @@ impl StrengthModel {
             let angle = GYMNAST_ANGLE
                 .iter()
                 .find(|(n, p, _, _)| *n == name && *p == positive);
-            let (c2, c3_rad, source) = match angle {
-                Some(&(_, _, c2, c3)) => (c2, c3, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Millard et al. 2019), Anderson-form angle curve, scaled to the population"),
-                None => (0.0, 0.0, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Raschke & Chaffin 1996), peak only, scaled to the population"),
-            };
-            m.set_named(
-                figure,
-                name,
-                positive,
-                Curve {
-                    peak_nm: peak,
-                    c2,
-                    c3_rad,
-                    source,
-                },
-            );
+            for side in ["l", "r"] {
+                let Some(d) = figure.dof_by_name(&name.replace("{s}", side)) else {
+                    continue;
+                };
+                let dof = figure.dof(d);
+                let in_range = |c3: f64| (dof.lower_rad..=dof.upper_rad).contains(&c3);
+                let (c2, c3_rad, source) = match angle {
+                    Some(&(_, _, c2, c3)) if in_range(c3) => (c2, c3, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Millard et al. 2019), Anderson-form angle curve, scaled to the population"),
+                    _ => (0.0, 0.0, "whole-body gymnast set (Jackson 2010; Kentel et al. 2011; Raschke & Chaffin 1996), peak only, scaled to the population"),
+                };
+                m.set(
+                    d,
+                    positive,
+                    Curve {
+                        peak_nm: peak,
+                        c2,
+                        c3_rad,
+                        source,
+                    },
+                );
+                if !name.contains("{s}") {
+                    break;
+                }
+            }
         }
         m
     }
@@ -381,6 +394,10 @@ mod tests {
         let ext_peak = m.capacity(elbow, 1.6432, -1.0).expect("data");
         let ext_straight = m.capacity(elbow, 0.0, -1.0).expect("data");
         assert!((ext_straight / ext_peak - (0.75333f64 * 1.6432).cos()).abs() < 1e-9);
+        // wrist flexion varies; wrist extension's peak is outside the range: constant
+        let wr = fig.dof_by_name("wrist_r_flexion").expect("dof");
+        assert!(m.capacity(wr, 0.0, 1.0) < m.capacity(wr, 0.66323, 1.0));
+        assert_eq!(m.capacity(wr, -0.5, -1.0), m.capacity(wr, 0.5, -1.0));
         // no stated sign convention: shoulder rotation and wrist deviation stay constant
         for name in ["shoulder_l_rotation", "wrist_r_deviation"] {
             let d = fig.dof_by_name(name).expect("dof");
