@@ -12,6 +12,7 @@ import base64
 import http.server
 import json
 import os
+import sys
 import threading
 import webbrowser
 from collections.abc import Callable
@@ -61,6 +62,14 @@ def export_html(result: ResultDir, out: Path) -> int:
     return len(html.encode("utf-8"))
 
 
+def _has_display() -> bool:
+    """Whether a graphical browser can open: on Linux and the BSDs only with a display (a
+    terminal browser would take over the terminal the server prints to)."""
+    if sys.platform in ("darwin", "win32"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestHandler]:
     files: dict[str, tuple[Path, str]] = {
         "/": (page, "text/html; charset=utf-8"),
@@ -108,7 +117,7 @@ def serve(
     url = f"http://127.0.0.1:{server.server_address[1]}/"
     if on_ready is not None:
         on_ready(url)
-    if open_browser:
+    if open_browser and _has_display():
         try:
             webbrowser.get().open(url)
         except webbrowser.Error:
