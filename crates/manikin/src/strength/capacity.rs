@@ -51,7 +51,11 @@
 //! * **No source here** (no capacity: never limiting, reported as unmodelled): lumbar lateral
 //!   bending and rotation, the thoracic spine, the neck, the clavicles, shoulder abduction and
 //!   adduction, hip abduction and rotation, ankle inversion. A task can give any DOF a capacity
-//!   of its own (`[[strength.capacity]]`).
+//!   of its own (`[[strength.capacity]]`). For shoulder abduction the only values at hand are
+//!   isokinetic peaks (adduction 48.0 N m for men, 28.8 N m for women, Clin Biomech 1989, and
+//!   half of that for abduction, Ivey et al. 1985, *Arch Phys Med Rehabil* 66(6)); tried, they
+//!   left a 5th-percentile woman unable to hold 2 kg with her arm 30 degrees out to the side,
+//!   well below everyday ability, so they are not used.
 //!
 //! Percentiles come from the normal distribution: `z` is the standard normal quantile.
 
