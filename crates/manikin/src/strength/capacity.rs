@@ -34,7 +34,7 @@
 //!   percentile, the middle of the 0.20 to 0.30 of the meta-analysis of Benfica, P. A. et al.
 //!   (2018), Reference values for muscle strength, *Braz J Phys Ther* 22(5), 355-369.
 //!
-//!   **Angle dependence** ([`GYMNAST_ANGLE`]): the addon's earlier release gives the same set
+//!   **Angle dependence** (`GYMNAST_ANGLE`): the addon's earlier release gives the same set
 //!   "translated into the parameterization that Anderson et al. used" (its Anderson-form
 //!   `GymnastWholeBody` table: `c1`..`c6` per joint and direction), so its `c2` and `c3` are
 //!   used with Anderson's angle convention: flexion positive, 0 in the anatomical position,
