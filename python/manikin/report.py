@@ -35,6 +35,14 @@ def _figure(size_px: tuple[int, int]) -> Figure:
     return plt.figure(figsize=(size_px[0] / DPI, size_px[1] / DPI), dpi=DPI)
 
 
+def _many_lines(ax: Any) -> None:
+    """A cycle of 20 colours times 3 dash styles, so up to 60 lines stay apart."""
+    from cycler import cycler
+
+    colours = list(plt.get_cmap("tab20").colors)  # type: ignore[attr-defined]
+    ax.set_prop_cycle(cycler(linestyle=["-", "--", ":"]) * cycler(color=colours))
+
+
 def _save(fig: Figure, path: Path) -> None:
     fig.savefig(path, dpi=DPI, metadata={"Software": None})
     plt.close(fig)
@@ -56,6 +64,7 @@ def _note(ax: Any, text: str) -> None:
 def _angles(motion: dict[str, Any], t: np.ndarray, q: np.ndarray, path: Path) -> None:
     fig = _figure(PLOT_PX)
     ax = fig.add_axes((0.07, 0.1, 0.68, 0.8))
+    _many_lines(ax)
     names = [d["name"] for d in motion["dofs"]]
     moving = [i for i in range(len(names)) if q.shape[0] and np.ptp(q[:, i]) > MOVING_DEG]
     for i in moving:
@@ -74,6 +83,7 @@ def _angles(motion: dict[str, Any], t: np.ndarray, q: np.ndarray, path: Path) ->
 def _utilization(motion: dict[str, Any], t: np.ndarray, util: list[list[float | None]], path: Path) -> None:
     fig = _figure(PLOT_PX)
     ax = fig.add_axes((0.07, 0.1, 0.68, 0.8))
+    _many_lines(ax)
     names = [d["name"] for d in motion["dofs"]]
     shown = 0
     for i, name in enumerate(names):
