@@ -119,8 +119,10 @@ export class View {
         this.baseColour.set(c.name, (first.material as THREE.MeshStandardMaterial).color.clone());
       }
     });
+    // Held objects move with their hand (the animation drives them): they stay opaque.
+    const animated = new Set((gltf.animations[0]?.tracks ?? []).map((t) => t.name.split(".")[0]));
     obstacles?.children.forEach((c) => {
-      if (c.name === "floor") return;
+      if (c.name === "floor" || animated.has(c.name)) return;
       for (const m of ownMaterials(c)) this.obstacleMaterials.push(m.material as THREE.MeshStandardMaterial);
     });
     gltf.scene.traverse((o) => {
