@@ -281,9 +281,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     return exitcodes.OK
 
 
-def _open_result(directory: str) -> ResultDir:
+def _open_result(directory: str, require_glb: bool = True) -> ResultDir:
     try:
-        return open_result(directory)
+        return open_result(directory, require_glb=require_glb)
     except NotAResultError as e:
         raise _ExitError(str(e), exitcodes.NOT_A_RESULT) from None
 
@@ -302,14 +302,14 @@ def _cmd_view(args: argparse.Namespace) -> int:
     try:
         if args.export_html is not None:
             out = Path(args.export_html)
+            if out.is_dir():
+                raise _ExitError(f"`{out}` is a directory; give a file name ending in .html", exitcodes.USAGE)
             if out.exists() and not args.force:
                 raise _ExitError(
                     f"`{out}` exists; choose another file or pass --force to replace it "
                     "(nothing was written)",
                     exitcodes.OUTPUT_EXISTS,
                 )
-            if out.is_dir():
-                raise _ExitError(f"`{out}` is a directory; give a file name ending in .html", exitcodes.USAGE)
             if not out.parent.is_dir():
                 raise _ExitError(f"the folder `{out.parent}` does not exist", exitcodes.USAGE)
             size = view.export_html(result, out)
@@ -336,8 +336,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from manikin import report
 
-    result = _open_result(args.dir)
+    result = _open_result(args.dir, require_glb=False)
     out = Path(args.output) if args.output else None
+    target = out if out is not None else result.path / "report"
+    if target.exists() and not target.is_dir():
+        raise _ExitError(
+            f"`{target}` exists and is not a directory (nothing was written)", exitcodes.OUTPUT_EXISTS
+        )
     if out is not None and out.exists():
         if not out.is_dir():
             raise _ExitError(f"`{out}` exists and is not a directory", exitcodes.OUTPUT_EXISTS)
@@ -465,6 +470,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _core.ManikinError as e:
         _print_error(str(e))
         return _error_code(e)
+    except OSError as e:
+        where = f" `{e.filename}`" if e.filename else ""
+        _print_error(f"cannot read or write{where}: {e.strerror or e}")
+        return exitcodes.IO
     except KeyboardInterrupt:
         _print_error("interrupted")
         return 130

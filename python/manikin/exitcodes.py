@@ -34,6 +34,9 @@ NOT_A_RESULT = 12
 NO_PLAYER = 13
 """``view``: the browser player is not built (``scripts/setup`` builds it into ``viewer/dist``)."""
 
+IO = 14
+"""A file could not be read or written (permissions, a full disk, ...): the message names it."""
+
 TABLE = [
     (OK, "valid"),
     (INTERNAL, "internal error (a bug: please report it)"),
@@ -49,4 +52,5 @@ TABLE = [
     (STRENGTH_INFEASIBLE, "plan: no path within the figure's strength (names the DOF and load)"),
     (NOT_A_RESULT, "view/report: not a result directory (no readable motion.json / motion.glb)"),
     (NO_PLAYER, "view: the browser player is not built (run scripts/setup)"),
+    (IO, "a file could not be read or written (permissions, full disk): the message names it"),
 ]

@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from manikin import _core
+from manikin.result import REPORT_FILES
 from manikin.task import Task
 
 FloatArray = npt.NDArray[np.float64]
@@ -136,11 +137,20 @@ class PlanResult:
 
         Refuses (:class:`manikin.OutputDirError`) a directory holding files manikin did not
         write, so nothing is overwritten silently. An output that could not be written (the
-        BVH of a figure with an oblique DOF axis) is named, with why, in
-        :attr:`skipped_outputs`.
+        BVH of a figure with an oblique DOF axis, or of no motion) is named, with why, in
+        :attr:`skipped_outputs`, as are the earlier plan's ``motion.bvh`` and report when they
+        are removed (they would no longer match).
         """
         paths, skipped = self._inner.save(str(directory))
         self.skipped_outputs = list(skipped)
+        # A report of an earlier plan in this directory would no longer match the motion.
+        report = Path(directory) / "report"
+        if report.is_dir():
+            for name in REPORT_FILES:
+                (report / name).unlink(missing_ok=True)
+            if not any(report.iterdir()):
+                report.rmdir()
+            self.skipped_outputs.append("removed the earlier plan's report/ (run `manikin report` again)")
         return [Path(p) for p in paths]
 
 

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from manikin.result import ResultDir
+from manikin.result import REPORT_FILES, ResultDir
 
 DPI = 100
 PLOT_PX = (1200, 600)
@@ -27,7 +27,7 @@ PAGE_PX = (827, 1169)
 """Width and height of the summary page (pixels: A4 at 100 dpi)."""
 MOVING_DEG = 0.5
 """A DOF whose angle spans less than this (deg) over the motion is left out of the angle plot."""
-FILES = ("joint_angles.png", "utilization.png", "clearance.png", "summary.png", "summary.md")
+FILES = REPORT_FILES
 """What :func:`write_report` writes into the report folder."""
 
 

@@ -8,6 +8,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+REPORT_FILES = ("joint_angles.png", "utilization.png", "clearance.png", "summary.png", "summary.md")
+"""What ``manikin report`` writes into a report folder (``DIR/report`` by default)."""
+
 
 class NotAResultError(Exception):
     """The directory is not a readable manikin result; the message names the file and why."""
@@ -31,9 +34,10 @@ class ResultDir:
         return self.path / "motion.json"
 
 
-def open_result(directory: str | Path) -> ResultDir:
+def open_result(directory: str | Path, require_glb: bool = True) -> ResultDir:
     """Opens ``directory``; raises :class:`NotAResultError` when it is missing, or its
-    ``motion.json`` or ``motion.glb`` is missing or not what ``manikin plan`` writes."""
+    ``motion.json`` (or, with ``require_glb``, its ``motion.glb``) is missing or not what
+    ``manikin plan`` writes."""
     d = Path(directory)
     if not d.exists():
         raise NotAResultError(f"`{d}` does not exist; give a directory written by `manikin plan -o DIR`")
@@ -55,11 +59,16 @@ def open_result(directory: str | Path) -> ResultDir:
     for key in ("dofs", "frames"):
         if not isinstance(motion.get(key), list):
             raise NotAResultError(f"`{js}` has no `{key}` list")
+    if not require_glb:
+        return ResultDir(d, motion)
     glb = d / "motion.glb"
     if not glb.is_file():
         raise NotAResultError(f"`{d}` has no motion.glb; plan again with `manikin plan TASK -o {d}`")
-    with glb.open("rb") as f:
-        head = f.read(4)
+    try:
+        with glb.open("rb") as f:
+            head = f.read(4)
+    except OSError as e:
+        raise NotAResultError(f"`{glb}` cannot be read: {e.strerror}") from None
     if head != b"glTF":
         raise NotAResultError(f"`{glb}` is not a binary glTF file (it does not start with `glTF`)")
     return ResultDir(d, motion)

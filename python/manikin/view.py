@@ -13,6 +13,7 @@ import http.server
 import json
 import os
 import sys
+import tempfile
 import threading
 import webbrowser
 from collections.abc import Callable
@@ -49,17 +50,24 @@ def export_html(result: ResultDir, out: Path) -> int:
     page = player_html().read_text(encoding="utf-8")
     glb = base64.b64encode(result.glb_path.read_bytes()).decode("ascii")
     data = json.dumps({"motion": result.motion, "glb_base64": glb}, separators=(",", ":"))
-    # Inside <script>, "</" could end the element early: JSON allows "<\/" for it.
-    data = data.replace("</", "<\\/")
+    # Inside <script>, "</script" ends the element and "<!--" changes how it is read: no "<",
+    # ">" or "&" may appear. They can only be inside JSON strings, where \u escapes mean the same.
+    data = data.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     tag = f'<script id="manikin-data" type="application/json">{data}</script>\n'
     marker = "</body>"
     if marker not in page:
         raise PlayerMissingError(f"{player_html()} has no </body>: rebuild the player with `scripts/setup`")
-    html = page.replace(marker, tag + marker, 1)
-    tmp = out.with_name(out.name + ".partial")
-    tmp.write_text(html, encoding="utf-8")
-    tmp.replace(out)
-    return len(html.encode("utf-8"))
+    html = page.replace(marker, tag + marker, 1).encode("utf-8")
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
+    tmp = Path(tmp_name)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(html)
+        tmp.replace(out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return len(html)
 
 
 def _has_display() -> bool:
@@ -70,7 +78,7 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestHandler]:
+def _handler(page: Path, result: ResultDir, port: list[int]) -> type[http.server.BaseHTTPRequestHandler]:
     files: dict[str, tuple[Path, str]] = {
         "/": (page, "text/html; charset=utf-8"),
         "/index.html": (page, "text/html; charset=utf-8"),
@@ -80,6 +88,11 @@ def _handler(page: Path, result: ResultDir) -> type[http.server.BaseHTTPRequestH
 
     class Handler(http.server.BaseHTTPRequestHandler):
         def do_GET(self) -> None:
+            # Only pages of this server may read it: a foreign site reaching 127.0.0.1 through a
+            # rebound host name sends its own name in Host.
+            if self.headers.get("Host") not in (f"127.0.0.1:{port[0]}", f"localhost:{port[0]}"):
+                self.send_error(403, "this server answers only http://127.0.0.1 and http://localhost")
+                return
             path = self.path.split("?", 1)[0]
             entry = files.get(path)
             if entry is None:
@@ -113,8 +126,10 @@ def serve(
     """Serves the player and ``result`` on 127.0.0.1:``port`` (0: a free port) until ``stop`` is
     set or the process is interrupted. ``on_ready`` receives the address once it listens."""
     page = player_html()
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", port), _handler(page, result))
-    url = f"http://127.0.0.1:{server.server_address[1]}/"
+    bound = [port]
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", port), _handler(page, result, bound))
+    bound[0] = int(server.server_address[1])
+    url = f"http://127.0.0.1:{bound[0]}/"
     if on_ready is not None:
         on_ready(url)
     if open_browser and _has_display():

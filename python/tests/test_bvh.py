@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from bvh import Bvh
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 import manikin
 
@@ -28,9 +28,18 @@ ANGLE_TOLERANCE_DEG = 6e-5
 POSITION_TOLERANCE_M = 5e-4
 
 
-@pytest.fixture(scope="module")
-def result(planned: Callable[[str], Path]) -> Path:
-    return planned("shelf-lift")
+# A link's orientation from the file against the GLB's (slerp between frames): 2e-6 rad measured;
+# a wrong axis or sign is off by twice the angle.
+ORIENTATION_TOLERANCE_RAD = 1e-4
+# The file's frame from ours: the quarter turn about X that motion.glb uses too.
+Y_UP = Rotation.from_euler("x", -90, degrees=True)
+
+
+# The lift moves both arms and the trunk on a standing figure; the walk moves the root (position
+# and heading) as well.
+@pytest.fixture(scope="module", params=["shelf-lift", "walk-around"])
+def result(request: pytest.FixtureRequest, planned: Callable[[str], Path]) -> Path:
+    return planned(str(request.param))
 
 
 def _interp(times: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -72,8 +81,10 @@ def test_bvh_round_trip_gives_the_joint_angles(result: Path) -> None:
     for link in names[1:]:
         dofs = [d["name"] for d in motion["dofs"] if d["link"] == link]
         channels = mocap.joint_channels(link)
-        assert len(channels) == len(dofs), (link, channels, dofs)
-        values = np.array(mocap.frames_joint_channels(link, channels), dtype=float).reshape(len(t), len(dofs))
+        # Three rotation channels, the DOFs' first; the unused axes are padding, always 0.
+        assert len(channels) == 3 and sorted(channels) == ["Xrotation", "Yrotation", "Zrotation"]
+        values = np.array(mocap.frames_joint_channels(link, channels), dtype=float).reshape(len(t), 3)
+        assert np.all(values[:, len(dofs) :] == 0.0), link
         for c, dof in enumerate(dofs):
             want = expected[:, dof_index[dof]]
             got = values[:, c]
@@ -83,11 +94,12 @@ def test_bvh_round_trip_gives_the_joint_angles(result: Path) -> None:
             checked += 1
     assert checked == len(motion["dofs"])
     moved = np.ptp(q, axis=0) > 1.0
-    assert moved.sum() >= 10  # the lift moves both arms and the trunk: the check is not of zeros
+    assert moved.sum() >= 4  # the check is not of zeros
 
 
-def _bvh_link_positions(mocap: Bvh, names: list[str], frame: int) -> dict[str, np.ndarray]:
-    """World (file frame) position of every joint, by forward kinematics of the file."""
+def _bvh_link_poses(mocap: Bvh, frame: int) -> tuple[dict[str, np.ndarray], dict[str, Rotation]]:
+    """World (file frame) position and orientation of every joint, by forward kinematics of the
+    file."""
     out: dict[str, np.ndarray] = {}
     rot: dict[str, Rotation] = {}
     for name in mocap.get_joints_names():
@@ -107,21 +119,38 @@ def _bvh_link_positions(mocap: Bvh, names: list[str], frame: int) -> dict[str, n
             p = parent.name
             out[name] = out[p] + rot[p].apply(offset)
             rot[name] = rot[p] * local
-    return out
+    return out, rot
 
 
 def test_bvh_forward_kinematics_matches_the_glb(result: Path) -> None:
+    """Every link's position and orientation from the file alone match motion.glb's: the axes,
+    signs and offsets are right, leaf links (head, hands, feet) and the root's pose included."""
     mocap = Bvh((result / "motion.bvh").read_text())
     glb = Glb.read(result / "motion.glb")
     names = list(manikin.Figure.human().link_names)
     times = glb.times()
     tracks = glb.tracks()
-    worst = 0.0
+    worst_m = 0.0
+    worst_rad = 0.0
+    root_travel = 0.0
     for frame in np.linspace(0, mocap.nframes - 1, 12).astype(int):
         t = times[-1] * frame / (mocap.nframes - 1)
-        pos = _bvh_link_positions(mocap, names, int(frame))
+        pos, rot = _bvh_link_poses(mocap, int(frame))
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+        u = float(np.clip((t - times[k]) / (times[k + 1] - times[k]), 0.0, 1.0))
         for name in names:
-            tr, _ = tracks[glb.node_index(name)]
+            tr, ro = tracks[glb.node_index(name)]
             want = np.array([np.interp(t, times, tr[:, j]) for j in range(3)])
-            worst = max(worst, float(np.linalg.norm(pos[name] - want)))
-    assert worst <= POSITION_TOLERANCE_M, worst
+            worst_m = max(worst_m, float(np.linalg.norm(pos[name] - want)))
+            pair = Rotation.from_quat(ro[k : k + 2])
+            glb_rot = Slerp([0.0, 1.0], pair)([u])[0]
+            # motion.glb stores C R (node in the Y-up world); the file's frames are C R C^-1.
+            err = (rot[name].inv() * glb_rot * Y_UP.inv()).magnitude()
+            worst_rad = max(worst_rad, float(err))
+        root_travel = max(
+            root_travel, float(np.linalg.norm(pos[names[0]] - _bvh_link_poses(mocap, 0)[0][names[0]]))
+        )
+    assert worst_m <= POSITION_TOLERANCE_M, worst_m
+    assert worst_rad <= ORIENTATION_TOLERANCE_RAD, worst_rad
+    if result.parent.name.startswith("walk-around"):
+        assert root_travel > 0.5  # the walk moves the root: its channels are checked too

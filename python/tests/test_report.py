@@ -49,3 +49,33 @@ def test_report_refuses_a_folder_of_other_files(planned: Callable[[str], Path], 
     assert r.code == exitcodes.OUTPUT_EXISTS
     assert (tmp_path / "notes.txt").read_text() == "mine"
     assert not (tmp_path / "summary.png").exists()
+
+
+def test_planning_again_removes_the_earlier_bvh_and_report(tmp_path: Path) -> None:
+    """A re-plan that finds no path must not leave the earlier plan's BVH and report behind,
+    as if they described it; it says what it removed."""
+    from .conftest import EXAMPLES
+
+    d = tmp_path / "r"
+    task = str(EXAMPLES / "walk-around.toml")
+    assert run_cli("plan", task, "-o", str(d), "--quiet").code == 0
+    assert run_cli("report", str(d)).code == 0
+    assert (d / "motion.bvh").is_file() and (d / "report" / "summary.png").is_file()
+    (d / "report" / "my-notes.txt").write_text("mine")
+    r = run_cli("plan", task, "-o", str(d), "--quiet", "--set", "planner.time_budget_s=0.001")
+    assert r.code == exitcodes.NO_PATH
+    assert not (d / "motion.bvh").exists()
+    assert "removed the earlier plan's motion.bvh" in r.out
+    assert "removed the earlier plan's report/" in r.out
+    assert sorted(p.name for p in (d / "report").iterdir()) == ["my-notes.txt"]  # theirs stays
+
+
+def test_report_where_report_is_a_file(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    import shutil
+
+    d = tmp_path / "r"
+    shutil.copytree(planned("two-apertures"), d, ignore=shutil.ignore_patterns("report"))
+    (d / "report").write_text("not a folder")
+    r = run_cli("report", str(d))
+    assert r.code == exitcodes.OUTPUT_EXISTS and "not a directory" in r.err
+    assert (d / "report").read_text() == "not a folder"

@@ -135,3 +135,37 @@ def test_glb_passes_the_khronos_validator(name: str, planned: Callable[[str], Pa
     assert r.returncode == 0
     assert report["info"]["animationCount"] == 1
     assert report["info"]["totalVertexCount"] > 1000
+
+
+def test_exported_html_survives_markup_in_the_result(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    """User strings (the task name, what touched what) go into the page's JSON: markup in them
+    must neither end the data element nor change how it is read."""
+    src = planned("two-apertures")
+    d = tmp_path / "result"
+    d.mkdir()
+    shutil.copy(src / "motion.glb", d / "motion.glb")
+    motion = json.loads((src / "motion.json").read_text())
+    nasty = 'x <!--<script> </script> & "quoted" \u2028'
+    motion["task"] = nasty
+    (d / "motion.json").write_text(json.dumps(motion))
+    page = tmp_path / "nasty.html"
+    r = run_cli("view", str(d), "--export-html", str(page))
+    assert r.code == 0, r.err
+    html = page.read_text()
+    start = html.index('<script id="manikin-data" type="application/json">')
+    body = html[start:].split(">", 1)[1]
+    data, _ = body.split("</script>", 1)
+    assert "<" not in data and ">" not in data and "&" not in data
+    assert json.loads(data)["motion"]["task"] == nasty
+    out = _check_player(page.as_uri(), tmp_path / "shots")
+    assert out["plots"] == 3
+
+
+def test_view_refuses_requests_for_another_host(served: str) -> None:
+    import urllib.error
+    import urllib.request
+
+    req = urllib.request.Request(served + "result/motion.json", headers={"Host": "attacker.example:80"})
+    with pytest.raises(urllib.error.HTTPError) as e:
+        urllib.request.urlopen(req)
+    assert e.value.code == 403

@@ -120,7 +120,8 @@ async function start(): Promise<void> {
 
   const tick = (now: number): void => {
     if (playing) {
-      t += ((now - last) / 1000) * Number(speed.value);
+      // The frame's timestamp can precede the moment play was pressed: never step back.
+      t = Math.max(0, t + (Math.max(0, now - last) / 1000) * Number(speed.value));
       if (t >= duration) {
         t = duration;
         setPlaying(false);

@@ -147,6 +147,7 @@ try {
   await waitTime(page, before);
   await page.click("#play");
   out.played_to_s = Number(await page.evaluate(() => document.body.dataset.time));
+  if (!(out.played_to_s > 0)) fail(`playing did not move the time forward (${out.played_to_s})`);
 
   if (shots) {
     mkdirSync(shots, { recursive: true });

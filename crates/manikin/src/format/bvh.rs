@@ -14,8 +14,10 @@
 //!   rotation is needed. Links with no children end in an `End Site` at the link's tip.
 //! - **Channels.** The root link has `Xposition Yposition Zposition Zrotation Xrotation
 //!   Yrotation`: the root pose's position and its heading (about the file's Y). Every other link
-//!   has one rotation channel per DOF of its joint, in the joint's DOF order (the model's
-//!   intrinsic order is BVH's), so channel k of joint `J` is the k-th DOF of `J`. A DOF about our
+//!   has three rotation channels: first one per DOF of its joint, in the joint's DOF order (the
+//!   model's intrinsic order is BVH's), so channel k < n of joint `J` is the k-th of its n DOFs;
+//!   then the axes its DOFs do not use, always 0 (the identity, wherever it stands). Importers
+//!   such as Blender's read only three-axis rotation orders, hence the padding. A DOF about our
 //!   +X, +Y or +Z axis is the file's `Xrotation`, `Zrotation` (negated: our +Y is the file's -Z)
 //!   or `Yrotation`; a DOF about a negative axis has its value negated. A figure with a DOF
 //!   axis not along a joint-frame axis cannot be written with one channel per DOF: that is an
@@ -25,7 +27,7 @@
 //!   has frames, `Frame Time` = duration / (frames - 1)), interpolating joint angles and the root
 //!   pose linearly between the neighbouring played-back frames (the segments the final exact
 //!   check verified). Values are printed with 4 decimals (degrees, and metres to 0.1 mm) and
-//!   9 decimals for the frame time (so that frame k's time, k times it, stays exact to 1 µs).
+//!   9 decimals for the frame time (frame k's time, k times it, is then within k x 0.5 ns).
 
 use std::fmt::Write;
 
@@ -106,6 +108,23 @@ fn channels(fig: &Figure) -> Result<Vec<(&'static str, f64)>, BvhError> {
         .collect()
 }
 
+/// The rotation channels of a joint: its DOFs' in order, then the unused axes (padding to three
+/// when the DOFs' axes are distinct).
+fn joint_channels(joint: &crate::model::Joint, chans: &[(&'static str, f64)]) -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = joint.dofs.iter().map(|d| chans[d.index()].0).collect();
+    let mut distinct = names.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    if distinct.len() == names.len() {
+        for axis in ["Zrotation", "Xrotation", "Yrotation"] {
+            if !names.contains(&axis) {
+                names.push(axis);
+            }
+        }
+    }
+    names
+}
+
 fn write_link(
     fig: &Figure,
     link: LinkId,
@@ -133,11 +152,8 @@ fn write_link(
             let _ = writeln!(s, "{pad}JOINT {}", l.name);
             let _ = writeln!(s, "{pad}{{");
             let _ = writeln!(s, "{pad}  {}", offset(o));
-            let _ = write!(s, "{pad}  CHANNELS {}", joint.dofs.len());
-            for d in &joint.dofs {
-                let _ = write!(s, " {}", chans[d.index()].0);
-            }
-            s.push('\n');
+            let names = joint_channels(joint, chans);
+            let _ = writeln!(s, "{pad}  CHANNELS {} {}", names.len(), names.join(" "));
         }
     }
     let children: Vec<LinkId> = (0..fig.links().len())
@@ -212,9 +228,13 @@ pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, Bv
             let Some(j) = fig.link(link).joint else {
                 continue;
             };
-            for d in &fig.joint(j).dofs {
+            let joint = fig.joint(j);
+            for d in &joint.dofs {
                 let v = chans[d.index()].1 * c.q[d.index()].to_degrees();
                 let _ = write!(row, " {:.4}", zero(v));
+            }
+            for _ in joint.dofs.len()..joint_channels(joint, &chans).len() {
+                row.push_str(" 0.0000");
             }
         }
         s.push_str(&row);

@@ -1,8 +1,8 @@
-//! The output files (DESIGN 10): `motion.json`, `motion.glb` and `motion.csv`, and how a result
-//! directory is written.
+//! The output files (DESIGN 10): `motion.json`, `motion.glb`, `motion.bvh` and `motion.csv`,
+//! and how a result directory is written.
 //!
-//! Entry points: [`motion::motion_json`], [`glb::motion_glb`], [`csv::motion_csv`],
-//! [`write_result`].
+//! Entry points: [`motion::motion_json`], [`glb::motion_glb`], [`bvh::motion_bvh`],
+//! [`csv::motion_csv`], [`write_result`].
 //!
 //! [`write_result`] never overwrites a directory of other files: it refuses a directory that
 //! holds anything but manikin's own outputs ([`OUTPUT_FILES`]).
@@ -97,7 +97,8 @@ pub struct Written {
 /// Writes `motion.json`, `motion.glb`, `motion.bvh`, `motion.csv` and `timing.json` of
 /// `result` into `dir` (created if needed), after [`check_output_dir`]. `motion.bvh` is left
 /// out, with the reason in [`Written::skipped`], when there is no motion or the figure has a
-/// DOF BVH cannot describe ([`bvh::BvhError`]).
+/// DOF BVH cannot describe ([`bvh::BvhError`]); an earlier plan's `motion.bvh` there is then
+/// removed (and said so), since it would contradict the new `motion.json`.
 pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Written, OutputError> {
     check_output_dir(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
@@ -112,12 +113,25 @@ pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Writ
     });
     let mut skipped = Vec::new();
     let bvh = match bvh::motion_bvh(task, result) {
-        Ok(b) => b,
+        Ok(Some(b)) => Some(b),
+        Ok(None) => {
+            skipped.push("motion.bvh not written: there is no motion".to_string());
+            None
+        }
         Err(e) => {
             skipped.push(format!("motion.bvh not written: {e}"));
             None
         }
     };
+    // A BVH of an earlier plan in this directory would no longer match motion.json.
+    let stale = dir.join("motion.bvh");
+    if bvh.is_none() && stale.is_file() {
+        std::fs::remove_file(&stale).map_err(|e| OutputError::Io {
+            path: stale.clone(),
+            source: e,
+        })?;
+        skipped.push("removed the earlier plan's motion.bvh".to_string());
+    }
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         (
             "motion.json",

@@ -401,7 +401,10 @@ mod tests {
         // wrist flexion varies; wrist extension's peak is outside the range: constant
         let wr = fig.dof_by_name("wrist_r_flexion").expect("dof");
         assert!(m.capacity(wr, 0.0, 1.0) < m.capacity(wr, 0.66323, 1.0));
-        assert_eq!(m.capacity(wr, -0.5, -1.0), m.capacity(wr, 0.5, -1.0));
+        assert_eq!(
+            m.capacity(wr, -0.5, -1.0).expect("data"),
+            m.capacity(wr, 0.5, -1.0).expect("data")
+        );
         // no stated sign convention: shoulder rotation and wrist deviation stay constant
         for name in ["shoulder_l_rotation", "wrist_r_deviation"] {
             let d = fig.dof_by_name(name).expect("dof");
