@@ -265,6 +265,39 @@ mod tests {
     }
 
     #[test]
+    fn an_oblique_axis_is_an_error_naming_the_dof() {
+        use crate::model::{DofSpec, FigureBuilder, LinkSpec};
+        let mut b = FigureBuilder::new("arm", "base", 1.0, Vec3::ZERO, vec![], Vec3::Z);
+        b.link(LinkSpec {
+            name: "link".into(),
+            joint: "hinge".into(),
+            parent: "base".into(),
+            origin_m: Vec3::Z,
+            dofs: vec![DofSpec {
+                name: "tilt".into(),
+                axis: Vec3::new(1.0, 1.0, 0.0),
+                lower_rad: -1.0,
+                upper_rad: 1.0,
+            }],
+            mass_kg: 1.0,
+            com_m: Vec3::ZERO,
+            shapes: vec![],
+            tip_m: Vec3::Z,
+        })
+        .expect("link");
+        let fig = b.build().expect("figure");
+        let err = channels(&fig).expect_err("oblique");
+        assert!(err.to_string().contains("`tilt`"), "{err}");
+        // the human's joints: three distinct axes each, so every joint pads to three channels
+        let human = crate::model::build_human(&crate::model::BodyParameters::default())
+            .expect("the default human builds");
+        let chans = channels(&human).expect("principal axes");
+        for j in human.joints() {
+            assert_eq!(joint_channels(j, &chans).len(), 3, "{}", j.name);
+        }
+    }
+
+    #[test]
     fn every_human_dof_has_a_channel() {
         let fig = crate::model::build_human(&crate::model::BodyParameters::default())
             .expect("the default human builds");
