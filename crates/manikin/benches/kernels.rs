@@ -80,12 +80,10 @@ fn kernels(c: &mut Criterion) {
                     &lift.strength.loads,
                     &mut tau,
                 );
-                checked.iter().any(|d| {
-                    lift.strength
-                        .model
-                        .capacity(*d, lq[d.index()], tau[d.index()])
-                        .is_some_and(|cap| tau[d.index()].abs() > cap)
-                })
+                lift.strength
+                    .model
+                    .first_over(&checked, &lq, &tau)
+                    .is_some()
             })
         },
     );

@@ -98,10 +98,7 @@ fn playback_agrees_with_composing_the_tables_forward() {
     let t = example("walk-around");
     let r = plan(&t);
     let chain = r.chain.expect("solved");
-    let start = manikin::planner::Config {
-        root: t.start.root,
-        q: t.start.q.clone(),
-    };
+    let start = manikin::planner::Config::from(&t.start);
     let tables = chain.compose_forward(&start);
     let mut worst_level = vec![0.0f64; chain.levels.len()];
     for (level, table) in tables.iter().enumerate() {
@@ -147,10 +144,7 @@ fn sibling_branches_play_back_consistently_report_fig_10() {
         t.figure.dof_by_name("shoulder_l_flexion").expect("dof"),
         t.figure.dof_by_name("shoulder_r_flexion").expect("dof"),
     );
-    let base = Config {
-        root: t.start.root,
-        q: t.start.q.clone(),
-    };
+    let base = Config::from(&t.start);
     let mut chain = Chain::new(t.start.root, None);
     let n = 41;
     let lin = |k: usize| k as f64 / (n - 1) as f64;

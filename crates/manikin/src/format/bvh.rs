@@ -33,10 +33,12 @@ use std::fmt::Write;
 
 use thiserror::Error;
 
+use super::y_up;
 use crate::geometry::Vec3;
 use crate::ids::LinkId;
 use crate::model::Figure;
-use crate::planner::{Config, Motion, PlanResult};
+use crate::planner::chain::interpolate_table;
+use crate::planner::PlanResult;
 use crate::task::Task;
 
 /// Why a figure's motion cannot be written as BVH.
@@ -72,11 +74,6 @@ fn channel_of(axis: Vec3) -> Option<(&'static str, f64)> {
         .iter()
         .find(|(a, _, _)| (axis - *a).length() < TOL)
         .map(|&(_, n, s)| (n, s))
-}
-
-/// Our Z-up vector in the file's Y-up frame.
-fn y_up(v: Vec3) -> Vec3 {
-    Vec3::new(v.x, v.z, -v.y)
 }
 
 /// `x`, with -0 written as 0.
@@ -173,29 +170,6 @@ fn write_link(
     let _ = writeln!(s, "{pad}}}");
 }
 
-/// The configuration at time `t` (s): linear between the neighbouring frames.
-fn sample(m: &Motion, t: f64) -> Config {
-    let n = m.frames.len();
-    let k = m.times_s.partition_point(|&x| x <= t).clamp(1, n - 1);
-    let (t0, t1) = (m.times_s[k - 1], m.times_s[k]);
-    let u = if t1 > t0 {
-        ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-    } else {
-        1.0
-    };
-    let (a, b) = (&m.frames[k - 1], &m.frames[k]);
-    let lerp = |x: f64, y: f64| x + u * (y - x);
-    let mut c = a.clone();
-    c.root.x_m = lerp(a.root.x_m, b.root.x_m);
-    c.root.y_m = lerp(a.root.y_m, b.root.y_m);
-    c.root.z_m = lerp(a.root.z_m, b.root.z_m);
-    c.root.heading_rad = lerp(a.root.heading_rad, b.root.heading_rad);
-    for (q, (x, y)) in c.q.iter_mut().zip(a.q.iter().zip(&b.q)) {
-        *q = lerp(*x, *y);
-    }
-    c
-}
-
 /// `motion.bvh` of a solved plan (`Ok(None)` when there is no motion).
 pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, BvhError> {
     let fig = &task.figure;
@@ -215,7 +189,7 @@ pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, Bv
     };
     let _ = writeln!(s, "MOTION\nFrames: {n}\nFrame Time: {frame_time:.9}");
     for k in 0..n {
-        let c = sample(m, frame_time * k as f64);
+        let c = interpolate_table(&m.frames, &m.times_s, frame_time * k as f64);
         let p = y_up(Vec3::new(c.root.x_m, c.root.y_m, c.root.z_m));
         let mut row = format!(
             "{:.4} {:.4} {:.4} 0.0000 0.0000 {:.4}",
@@ -257,10 +231,18 @@ mod tests {
         assert_eq!(channel_of(-Vec3::Z), Some(("Yrotation", -1.0)));
         assert_eq!(channel_of(Vec3::new(0.6, 0.8, 0.0)), None);
         // The channel turns the file's frame as the DOF turns ours: C R_a(q) C^-1 = R_{C a}(q).
-        let c = crate::geometry::Quat::from_rotation_x(-std::f64::consts::FRAC_PI_2);
-        for a in [Vec3::X, Vec3::Y, Vec3::Z] {
-            let ca = c * a;
-            assert!((y_up(a) - ca).length() < 1e-12);
+        for (a, name, sign) in [
+            (Vec3::X, "Xrotation", 1.0),
+            (Vec3::Y, "Zrotation", -1.0),
+            (Vec3::Z, "Yrotation", 1.0),
+        ] {
+            assert_eq!(channel_of(a), Some((name, sign)));
+            let axis = match name {
+                "Xrotation" => Vec3::X,
+                "Yrotation" => Vec3::Y,
+                _ => Vec3::Z,
+            };
+            assert!((y_up(a) - sign * axis).length() < 1e-12);
         }
     }
 

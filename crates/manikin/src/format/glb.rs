@@ -22,18 +22,14 @@
 use serde_json::{json, Value};
 
 use super::shapes::{collision_entries, display_mesh};
-use crate::geometry::{Quat, Shape, Transform, Vec3};
+use super::y_up_rotation;
+use crate::geometry::{Shape, Transform, Vec3};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::planner::PlanResult;
 use crate::task::Task;
 
-/// The rotation taking our Z-up world to glTF's Y-up one.
-fn y_up() -> Quat {
-    Quat::from_rotation_x(-std::f64::consts::FRAC_PI_2)
-}
-
 fn to_y_up(t: &Transform) -> ([f64; 3], [f64; 4]) {
-    let c = y_up();
+    let c = y_up_rotation();
     let p = c * t.translation;
     let q = (c * t.rotation).normalize();
     ([p.x, p.y, p.z], [q.x, q.y, q.z, q.w])

@@ -17,8 +17,20 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::geometry::{Quat, Vec3};
 use crate::planner::PlanResult;
 use crate::task::Task;
+
+/// The rotation `C` taking our Z-up world to the Y-up one of glTF and BVH: a quarter turn of
+/// -90 degrees about X (world Z becomes Y, world Y becomes -Z).
+pub(crate) fn y_up_rotation() -> Quat {
+    Quat::from_rotation_x(-std::f64::consts::FRAC_PI_2)
+}
+
+/// `C v` ([`y_up_rotation`]) with exact components (no rounding of the quarter turn).
+pub(crate) fn y_up(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, v.z, -v.y)
+}
 
 /// The files a result directory may hold (what manikin writes there).
 pub const OUTPUT_FILES: [&str; 6] = [
@@ -157,4 +169,18 @@ pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Writ
         paths: out,
         skipped,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_exact_y_up_is_the_quarter_turn() {
+        for v in [Vec3::X, Vec3::Y, Vec3::Z, Vec3::new(0.3, -1.2, 2.5)] {
+            assert!((y_up(v) - y_up_rotation() * v).length() < 1e-12, "{v:?}");
+        }
+        assert_eq!(y_up(Vec3::Z), Vec3::Y);
+        assert_eq!(y_up(Vec3::Y), -Vec3::Z);
+    }
 }

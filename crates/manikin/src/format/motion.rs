@@ -184,9 +184,10 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
                 .iter()
                 .enumerate()
                 .filter(|(d, _)| {
-                    let id = crate::ids::DofId::from_index(*d);
-                    task.strength.model.capacity(id, 0.0, 1.0).is_none()
-                        && task.strength.model.capacity(id, 0.0, -1.0).is_none()
+                    !task
+                        .strength
+                        .model
+                        .has_data(crate::ids::DofId::from_index(*d))
                 })
                 .map(|(_, x)| x.name.as_str())
                 .collect(),

@@ -28,6 +28,16 @@ pub struct Config {
     pub q: Vec<f64>,
 }
 
+impl From<&crate::task::Configuration> for Config {
+    /// A task's start or goal as a planner configuration.
+    fn from(c: &crate::task::Configuration) -> Self {
+        Config {
+            root: c.root,
+            q: c.q.clone(),
+        }
+    }
+}
+
 /// One level of the chain.
 #[derive(Clone, Debug, Serialize)]
 pub enum Level {

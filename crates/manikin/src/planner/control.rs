@@ -134,14 +134,8 @@ fn plan_branch(
 ) -> Result<(Vec<Level>, Vec<StageStats>), BranchFailure> {
     let fig = &task.figure;
     let opts = &task.options;
-    let start = Config {
-        root: task.start.root,
-        q: task.start.q.clone(),
-    };
-    let goal = Config {
-        root: task.goal.root,
-        q: task.goal.q.clone(),
-    };
+    let start = Config::from(&task.start);
+    let goal = Config::from(&task.goal);
     let all_links: Vec<LinkId> = (0..fig.links().len()).map(LinkId::from_index).collect();
     let mut chain = chain.clone();
     let mut below = below;
@@ -336,13 +330,10 @@ fn over_capacity_at(task: &Task, c: &Config) -> Option<(crate::ids::DofId, f64, 
     crate::kinematics::forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
     let mut tau = vec![0.0; fig.dof_count()];
     crate::strength::required_torque(fig, &data, &task.strength.loads, &mut tau);
-    (0..fig.dof_count())
+    let all: Vec<crate::ids::DofId> = (0..fig.dof_count())
         .map(crate::ids::DofId::from_index)
-        .find_map(|d| {
-            let t = tau[d.index()];
-            let cap = task.strength.model.capacity(d, c.q[d.index()], t)?;
-            (t.abs() > cap).then_some((d, t, cap))
-        })
+        .collect();
+    task.strength.model.first_over(&all, &c.q, &tau)
 }
 
 /// The strength-infeasible result: DOF `dof` cannot hold the loads; `at` names the start or
@@ -405,14 +396,8 @@ pub fn plan_with(task: &Task, progress: &Progress) -> PlanResult {
         SearchMode::Regions => Mode::Regions,
         SearchMode::Grid => Mode::Grid,
     };
-    let start = Config {
-        root: task.start.root,
-        q: task.start.q.clone(),
-    };
-    let goal = Config {
-        root: task.goal.root,
-        q: task.goal.q.clone(),
-    };
+    let start = Config::from(&task.start);
+    let goal = Config::from(&task.goal);
     let mut stats = PlanStats::default();
     let all_links: Vec<LinkId> = (0..fig.links().len()).map(LinkId::from_index).collect();
 

@@ -4,7 +4,7 @@
 //! each frame walked back through the chain to the planar path, then verified), and
 //! [`branch_parameter`] (A4b: one point of a branch's last group walked back down the branch).
 
-use super::chain::{Chain, Config};
+use super::chain::{interpolate_table, Chain, Config};
 use super::{Motion, PlanStats};
 use crate::collision::CollisionWorld;
 use crate::kinematics::{forward_kinematics, KinematicsData};
@@ -125,19 +125,12 @@ pub fn play(
             })
             .fold(f64::INFINITY, f64::min);
         if k + 1 < out.len() {
-            let next = &out[k + 1];
             for j in 1..4 {
                 if found.is_some() {
                     break;
                 }
                 let s = j as f64 / 4.0;
-                let mut m = c.clone();
-                for (x, y) in m.q.iter_mut().zip(&next.q) {
-                    *x += s * (y - *x);
-                }
-                m.root.x_m += s * (next.root.x_m - c.root.x_m);
-                m.root.y_m += s * (next.root.y_m - c.root.y_m);
-                m.root.heading_rad += s * (next.root.heading_rad - c.root.heading_rad);
+                let m = interpolate_table(&out[k..=k + 1], &[0.0, 1.0], s);
                 forward_kinematics(fig, &m.root.transform(), &m.q, data);
                 found = world
                     .contacts(fig, data, 0.0)

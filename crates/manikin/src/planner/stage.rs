@@ -105,11 +105,7 @@ impl StageStrength<'_> {
         data: &KinematicsData,
     ) -> Option<(crate::ids::DofId, f64, f64)> {
         self.with_torques(figure, data, |tau| {
-            self.dofs.iter().find_map(|d| {
-                let t = tau[d.index()];
-                let cap = self.settings.model.capacity(*d, q[d.index()], t)?;
-                (t.abs() > cap).then_some((*d, t, cap))
-            })
+            self.settings.model.first_over(&self.dofs, q, tau)
         })
     }
 

@@ -343,6 +343,26 @@ impl StrengthModel {
         v[dof.index()].as_ref().map(|c| c.at(q))
     }
 
+    /// Whether DOF `dof` has a capacity in either direction.
+    pub fn has_data(&self, dof: DofId) -> bool {
+        self.positive[dof.index()].is_some() || self.negative[dof.index()].is_some()
+    }
+
+    /// The first of `dofs` whose torque in `tau` is over its capacity at angles `q` (both
+    /// indexed by DOF): `(dof, required, capacity)`.
+    pub fn first_over<'d>(
+        &self,
+        dofs: impl IntoIterator<Item = &'d DofId>,
+        q: &[f64],
+        tau: &[f64],
+    ) -> Option<(DofId, f64, f64)> {
+        dofs.into_iter().find_map(|d| {
+            let t = tau[d.index()];
+            let cap = self.capacity(*d, q[d.index()], t)?;
+            (t.abs() > cap).then_some((*d, t, cap))
+        })
+    }
+
     /// Utilization `|tau| / capacity` (`None` where there is no data).
     pub fn utilization(&self, dof: DofId, q: f64, tau: f64) -> Option<f64> {
         self.capacity(dof, q, tau).map(|c| tau.abs() / c.max(1e-9))
