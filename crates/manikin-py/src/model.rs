@@ -139,7 +139,9 @@ impl Figure {
     #[getter]
     fn allowed_pairs(&self) -> Vec<(String, String)> {
         let f = &self.inner;
-        f.allowed_pairs()
+        manikin::collision::AllowedPairs::for_figure(f)
+            .map(|a| a.pairs())
+            .unwrap_or_default()
             .into_iter()
             .map(|(a, b)| (f.link(a).name.clone(), f.link(b).name.clone()))
             .collect()

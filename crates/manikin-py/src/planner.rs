@@ -46,7 +46,8 @@ impl PlanProgress {
 /// A plan: status, frames, statistics.
 #[pyclass(module = "manikin._core", frozen)]
 pub struct PlanResult {
-    task: Arc<manikin::task::Task>,
+    problem: Arc<manikin::planner::Problem>,
+    settings: Arc<manikin::planner::Settings>,
     inner: CoreResult,
 }
 
@@ -133,7 +134,7 @@ impl PlanResult {
             .as_ref()
             .map(|m| m.frames.iter().map(|c| c.q.clone()).collect())
             .unwrap_or_default();
-        matrix(py, rows, self.task.figure.dofs().len())
+        matrix(py, rows, self.problem.figure.dofs().len())
     }
 
     /// Root pose per frame: `(x_m, y_m, z_m, heading_rad)`, frames x 4.
@@ -171,7 +172,7 @@ impl PlanResult {
             .as_ref()
             .map(|m| m.torque_nm.clone())
             .unwrap_or_default();
-        matrix(py, rows, self.task.figure.dofs().len())
+        matrix(py, rows, self.problem.figure.dofs().len())
     }
 
     /// Utilization (required torque / capacity) per frame and DOF; NaN where a DOF has no
@@ -188,14 +189,14 @@ impl PlanResult {
                     .collect()
             })
             .unwrap_or_default();
-        matrix(py, rows, self.task.figure.dofs().len())
+        matrix(py, rows, self.problem.figure.dofs().len())
     }
 
     /// The largest utilization: `(value, frame, DOF name)`, or `None`.
     fn peak_utilization(&self) -> Option<(f64, usize, String)> {
         let m = self.inner.motion.as_ref()?;
         let (u, k, d) = m.peak_utilization()?;
-        Some((u, k, self.task.figure.dofs()[d].name.clone()))
+        Some((u, k, self.problem.figure.dofs()[d].name.clone()))
     }
 
     /// The frames where some DOF is over its capacity.
@@ -228,19 +229,21 @@ impl PlanResult {
 
     /// The `motion.json` text.
     fn motion_json(&self) -> String {
-        manikin::format::motion::motion_json(&self.task, &self.inner)
+        manikin::format::motion::motion_json(&self.problem, &self.settings, &self.inner)
     }
 
     /// Writes `motion.json`, `motion.glb`, `motion.bvh`, `motion.csv` and `timing.json` into
     /// `dir`; refuses a directory that holds anything else. Returns the paths written and why
     /// any output was left out.
     fn save(&self, dir: PathBuf) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
-        let w = write_result(&self.task, &self.inner, &dir).map_err(|e| match e {
-            OutputError::NotOurs { .. } | OutputError::NotADirectory(_) => {
-                OutputDirError::new_err(e.to_string())
-            }
-            other => pyo3::exceptions::PyOSError::new_err(other.to_string()),
-        })?;
+        let w = write_result(&self.problem, &self.settings, &self.inner, &dir).map_err(
+            |e| match e {
+                OutputError::NotOurs { .. } | OutputError::NotADirectory(_) => {
+                    OutputDirError::new_err(e.to_string())
+                }
+                other => pyo3::exceptions::PyOSError::new_err(other.to_string()),
+            },
+        )?;
         Ok((w.paths, w.skipped))
     }
 }
@@ -261,13 +264,29 @@ pub fn plan(
     threads: usize,
     progress: Option<&PlanProgress>,
 ) -> PyResult<PlanResult> {
-    let core = Arc::new(task.inner.clone());
+    let problem = Arc::new(task.inner.problem.clone());
+    let settings = Arc::new(task.inner.settings.clone());
+    run(py, problem, settings, threads, progress)
+}
+
+/// Plans `problem` with `settings` on `threads` workers, the GIL released.
+pub(crate) fn run(
+    py: Python<'_>,
+    problem: Arc<manikin::planner::Problem>,
+    settings: Arc<manikin::planner::Settings>,
+    threads: usize,
+    progress: Option<&PlanProgress>,
+) -> PyResult<PlanResult> {
     let prog = progress.map(|p| p.inner.clone()).unwrap_or_default();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| bad_argument(format!("cannot start {threads} threads: {e}")))?;
-    let t = core.clone();
-    let inner = py.detach(move || pool.install(|| plan_with(&t, &prog)));
-    Ok(PlanResult { task: core, inner })
+    let (p, s) = (problem.clone(), settings.clone());
+    let inner = py.detach(move || pool.install(|| plan_with(&p, &s, &prog)));
+    Ok(PlanResult {
+        problem,
+        settings,
+        inner,
+    })
 }

@@ -43,31 +43,31 @@ impl Task {
     #[getter]
     fn figure(&self) -> Figure {
         Figure {
-            inner: self.inner.figure.clone(),
+            inner: self.inner.problem.figure.clone(),
         }
     }
 
     /// Start angles (rad).
     fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.start.q)
+        PyArray1::from_slice(py, &self.inner.problem.start.q)
     }
 
     /// Goal angles (rad), after inverse kinematics.
     fn goal_q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.inner.goal.q)
+        PyArray1::from_slice(py, &self.inner.problem.goal.q)
     }
 
     /// Start root `(x, y, heading_rad)`.
     #[getter]
     fn start_root(&self) -> (f64, f64, f64) {
-        let r = self.inner.start.root;
+        let r = self.inner.problem.start.root;
         (r.x_m, r.y_m, r.heading_rad)
     }
 
     /// Goal root `(x, y, heading_rad)`.
     #[getter]
     fn goal_root(&self) -> (f64, f64, f64) {
-        let r = self.inner.goal.root;
+        let r = self.inner.problem.goal.root;
         (r.x_m, r.y_m, r.heading_rad)
     }
 
@@ -75,9 +75,9 @@ impl Task {
     fn start_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         crate::kinematics::forward(
             py,
-            &self.inner.figure,
-            &self.inner.start.q,
-            self.inner.start.root,
+            &self.inner.problem.figure,
+            &self.inner.problem.start.q,
+            self.inner.problem.start.root,
         )
     }
 
@@ -85,9 +85,9 @@ impl Task {
     fn goal_poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         crate::kinematics::forward(
             py,
-            &self.inner.figure,
-            &self.inner.goal.q,
-            self.inner.goal.root,
+            &self.inner.problem.figure,
+            &self.inner.problem.goal.q,
+            self.inner.problem.goal.root,
         )
     }
 
@@ -101,6 +101,7 @@ impl Task {
     fn scene_json(&self) -> PyResult<String> {
         let objs: Vec<serde_json::Value> = self
             .inner
+            .problem
             .scene
             .objects
             .iter()
@@ -114,7 +115,7 @@ impl Task {
                 })
             })
             .collect();
-        let floor = self.inner.scene.floor.as_ref().map(|f| f.height_m);
+        let floor = self.inner.problem.scene.floor.as_ref().map(|f| f.height_m);
         serde_json::to_string(&serde_json::json!({"objects": objs, "floor_m": floor}))
             .map_err(|e| crate::errors::bad_argument(e.to_string()))
     }

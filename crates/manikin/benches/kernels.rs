@@ -20,16 +20,16 @@ fn two_apertures() -> Task {
 
 fn kernels(c: &mut Criterion) {
     let task = two_apertures();
-    let fig = &task.figure;
-    let root = task.goal.root.transform();
-    let q = task.goal.q.clone();
+    let fig = &task.problem.figure;
+    let root = task.problem.goal.root.transform();
+    let q = task.problem.goal.q.clone();
     let mut data = KinematicsData::new(fig);
 
     c.bench_function("fk_whole_figure (18 links, 39 DOFs)", |b| {
         b.iter(|| forward_kinematics(fig, black_box(&root), black_box(&q), &mut data))
     });
 
-    let world = task.collision_world();
+    let world = task.problem.world();
     forward_kinematics(fig, &root, &q, &mut data);
     let forearm = fig.link_by_name("forearm_l").expect("link");
     let pose = data.world_from_link[forearm.index()];
@@ -52,20 +52,15 @@ fn kernels(c: &mut Criterion) {
     // Strength per cell, on the shelf lift with a box in each hand.
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/shelf-lift.toml");
     let lift = Task::load(&p, &[]).expect("example loads");
-    let lf = &lift.figure;
-    let lroot = lift.goal.root.transform();
-    let lq = lift.goal.q.clone();
+    let lf = &lift.problem.figure;
+    let lroot = lift.problem.goal.root.transform();
+    let lq = lift.problem.goal.q.clone();
     let mut ldata = KinematicsData::new(lf);
     forward_kinematics(lf, &lroot, &lq, &mut ldata);
     let mut tau = vec![0.0; lf.dof_count()];
     c.bench_function("required_torque shelf-lift (39 DOFs, 2 held loads)", |b| {
         b.iter(|| {
-            manikin::strength::required_torque(
-                lf,
-                black_box(&ldata),
-                &lift.strength.loads,
-                &mut tau,
-            )
+            manikin::strength::required_torque(lf, black_box(&ldata), &lift.problem.loads, &mut tau)
         })
     });
     let ua = lf.link_by_name("upper_arm_r").expect("link");
@@ -77,11 +72,11 @@ fn kernels(c: &mut Criterion) {
                 manikin::strength::required_torque(
                     lf,
                     black_box(&ldata),
-                    &lift.strength.loads,
+                    &lift.problem.loads,
                     &mut tau,
                 );
-                lift.strength
-                    .model
+                lift.problem
+                    .strength
                     .first_over(&checked, &lq, &tau)
                     .is_some()
             })

@@ -27,37 +27,27 @@ fn main() {
             std::process::exit(3);
         }
     };
-    // Straight joint interpolation from start to goal: how many of 41 samples collide.
-    let world = task.collision_world();
-    let mut data = manikin::kinematics::KinematicsData::new(&task.figure);
+    // Straight interpolation from start to goal: how many of 41 samples collide.
+    let pb = &task.problem;
+    let world = pb.world();
+    let mut data = manikin::kinematics::KinematicsData::new(&pb.figure);
     let mut hits = 0;
     for k in 0..41 {
-        let s = k as f64 / 40.0;
-        let q: Vec<f64> = task
-            .start
-            .q
-            .iter()
-            .zip(&task.goal.q)
-            .map(|(a, b)| a + s * (b - a))
-            .collect();
-        let mut root = task.start.root;
-        root.x_m += s * (task.goal.root.x_m - root.x_m);
-        root.y_m += s * (task.goal.root.y_m - root.y_m);
-        root.heading_rad += s * (task.goal.root.heading_rad - root.heading_rad);
-        manikin::kinematics::forward_kinematics(&task.figure, &root.transform(), &q, &mut data);
-        if !world.contacts(&task.figure, &data, 0.0).is_empty() {
+        let c = pb.start.interpolate(&pb.goal, k as f64 / 40.0);
+        manikin::kinematics::forward_kinematics(&pb.figure, &c.root.transform(), &c.q, &mut data);
+        if !world.contacts(&pb.figure, &data, 0.0).is_empty() {
             hits += 1;
         }
     }
-    let moved = task
+    let moved = pb
         .start
         .q
         .iter()
-        .zip(&task.goal.q)
+        .zip(&task.problem.goal.q)
         .filter(|(a, b)| (*a - *b).abs() > 1e-6)
         .count();
     println!("straight interpolation: {hits} of 41 samples collide; {moved} DOFs move");
-    let r = plan(&task);
+    let r = plan(&task.problem, &task.settings);
     println!("{:?}", r.status);
     for g in r.stats.planar.iter().chain(&r.stats.groups) {
         println!(
@@ -77,7 +67,7 @@ fn main() {
             let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
             println!(
                 "peak utilization {u:.3} at frame {k} ({}); {} frames over capacity; mean utilization {mean:.4}",
-                task.figure.dofs()[d].name,
+                task.problem.figure.dofs()[d].name,
                 m.frames_over_capacity().len()
             );
         }

@@ -9,10 +9,11 @@
 use serde::Serialize;
 
 use crate::collision::{Body, CollisionWorld};
+use crate::cspace::Config;
 use crate::ids::LinkId;
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
-use crate::task::{Configuration, EndIk, Task};
+use crate::task::{EndIk, Task};
 
 /// The figure, summarized.
 #[derive(Clone, Debug, Serialize)]
@@ -188,21 +189,12 @@ pub struct CheckReport {
     pub goal: EndReport,
 }
 
-/// The name of a body for messages.
-pub fn body_name(task: &Task, b: Body) -> String {
-    match b {
-        Body::Link(l) => task.figure.link(l).name.clone(),
-        Body::Object(o) => task.scene.object(o).name.clone(),
-        Body::Floor => "floor".into(),
-    }
-}
-
 fn clearance(
     task: &Task,
     world: &CollisionWorld,
     data: &KinematicsData,
 ) -> (f64, Option<ContactReport>) {
-    let fig: &Figure = &task.figure;
+    let fig: &Figure = &task.problem.figure;
     let mut best = (f64::INFINITY, None);
     let n = fig.links().len();
     for i in 0..n {
@@ -214,7 +206,7 @@ fn clearance(
                     d,
                     Some(ContactReport {
                         a: fig.link(l).name.clone(),
-                        b: body_name(task, b),
+                        b: task.problem.body_name(b),
                         distance_m: d,
                     }),
                 );
@@ -228,8 +220,8 @@ fn clearance(
                 best = (
                     c.distance_m,
                     Some(ContactReport {
-                        a: body_name(task, c.a),
-                        b: body_name(task, c.b),
+                        a: task.problem.body_name(c.a),
+                        b: task.problem.body_name(c.b),
                         distance_m: c.distance_m,
                     }),
                 );
@@ -242,11 +234,11 @@ fn clearance(
 fn end_report(
     task: &Task,
     world: &CollisionWorld,
-    c: &Configuration,
+    c: &Config,
     ik: Option<&EndIk>,
     what: &str,
 ) -> EndReport {
-    let fig = &task.figure;
+    let fig = &task.problem.figure;
     let mut problems = Vec::new();
     let limit_violations: Vec<LimitViolation> = fig
         .limit_violations(&c.q)
@@ -274,8 +266,8 @@ fn end_report(
         .into_iter()
         .map(|k| {
             let r = ContactReport {
-                a: body_name(task, k.a),
-                b: body_name(task, k.b),
+                a: task.problem.body_name(k.a),
+                b: task.problem.body_name(k.b),
                 distance_m: k.distance_m,
             };
             problems.push(format!("{what}: `{}` touches `{}`", r.a, r.b));
@@ -312,7 +304,7 @@ fn end_report(
         root: [c.root.x_m, c.root.y_m, c.root.heading_rad.to_degrees()],
         limit_violations,
         contacts,
-        below_margin: min_clearance_m < task.options.clearance_m,
+        below_margin: min_clearance_m < task.settings.clearance_m,
         min_clearance_m,
         nearest,
         ik,
@@ -322,8 +314,8 @@ fn end_report(
 
 /// Checks a task's start and goal.
 pub fn check(task: &Task) -> CheckReport {
-    let fig = &task.figure;
-    let world = task.collision_world();
+    let fig = &task.problem.figure;
+    let world = task.problem.world();
     let body = fig.body().copied().unwrap_or_default();
     let names = |ls: &[LinkId]| {
         ls.iter()
@@ -331,6 +323,7 @@ pub fn check(task: &Task) -> CheckReport {
             .collect::<Vec<_>>()
     };
     let branches: Vec<BranchSummary> = task
+        .problem
         .grouping
         .branches
         .iter()
@@ -339,7 +332,7 @@ pub fn check(task: &Task) -> CheckReport {
                 .groups
                 .iter()
                 .map(|g| {
-                    let g = task.grouping.group(*g);
+                    let g = task.problem.grouping.group(*g);
                     GroupSummary {
                         name: g.name.clone(),
                         dofs: g.dofs.iter().map(|d| fig.dof(*d).name.clone()).collect(),
@@ -361,14 +354,27 @@ pub fn check(task: &Task) -> CheckReport {
         .map(|b| b.dof_count)
         .sum();
     let moving_dofs = task
+        .problem
         .start
         .q
         .iter()
-        .zip(&task.goal.q)
+        .zip(&task.problem.goal.q)
         .filter(|(a, b)| (*a - *b).abs() > 1e-9)
         .count();
-    let start = end_report(task, &world, &task.start, task.start_ik.as_ref(), "start");
-    let goal = end_report(task, &world, &task.goal, task.goal_ik.as_ref(), "goal");
+    let start = end_report(
+        task,
+        world,
+        &task.problem.start,
+        task.start_ik.as_ref(),
+        "start",
+    );
+    let goal = end_report(
+        task,
+        world,
+        &task.problem.goal,
+        task.goal_ik.as_ref(),
+        "goal",
+    );
     CheckReport {
         task: task.name.clone(),
         description: task.description.clone(),
@@ -394,13 +400,17 @@ pub fn check(task: &Task) -> CheckReport {
                     upper_deg: d.upper_rad.to_degrees(),
                 })
                 .collect(),
-            allowed_pairs: fig
-                .allowed_pairs()
+            allowed_pairs: task
+                .problem
+                .world()
+                .allowed()
+                .pairs()
                 .into_iter()
                 .map(|(a, b)| [fig.link(a).name.clone(), fig.link(b).name.clone()])
                 .collect(),
         },
         objects: task
+            .problem
             .scene
             .objects
             .iter()
@@ -412,27 +422,29 @@ pub fn check(task: &Task) -> CheckReport {
                 position_m: o.world_from_object.translation.to_array(),
             })
             .collect(),
-        floor_m: task.scene.floor.as_ref().map(|f| f.height_m),
+        floor_m: task.problem.scene.floor.as_ref().map(|f| f.height_m),
         order: task
+            .problem
             .grouping
             .order
             .iter()
-            .map(|b| task.grouping.branches[b.index()].name.clone())
+            .map(|b| task.problem.grouping.branches[b.index()].name.clone())
             .collect(),
         branches,
         planned_dofs,
         moving_dofs,
         holds: task
+            .problem
             .holds
             .iter()
             .map(|h| {
                 [
-                    task.scene.object(h.object).name.clone(),
+                    task.problem.scene.object(h.object).name.clone(),
                     fig.link(h.link).name.clone(),
                 ]
             })
             .collect(),
-        clearance_m: task.options.clearance_m,
+        clearance_m: task.settings.clearance_m,
         start,
         goal,
     }

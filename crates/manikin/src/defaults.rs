@@ -1,4 +1,8 @@
-//! Every tuning constant of the core, in one place, with the reason for its value.
+//! The defaults a user can change (the task file's keys, [`crate::planner::Settings`]) and the
+//! inverse-kinematics constants, each with the reason for its value. Constants of one algorithm
+//! that a user does not set live beside that algorithm, documented there (the look-ahead ladder
+//! in `planner::control`, the step rules in `cspace`, timing in `planner::playback`): each
+//! value has one home.
 
 /// Standard gravity (m/s^2), ISO 80000-3.
 pub const GRAVITY_M_S2: f64 = 9.806_65;
@@ -38,8 +42,10 @@ pub const T_STEPS: usize = 32;
 pub const TIME_BUDGET_S: f64 = 60.0;
 /// Default cap on one group's grid (cells); a bigger grid is refused with both numbers.
 pub const MAX_GRID_CELLS: u64 = 50_000_000;
-/// Default number of playback frames.
+/// Default number of playback frames (the fewest: more are played where the path needs them).
 pub const PLAYBACK_FRAMES: usize = 120;
-
-/// Uniform body density (kg/m^3) used where a segment has no density of its own.
-pub const BODY_DENSITY_KG_M3: f64 = 1050.0;
+/// Default node spacing of the Planar algorithm's x and y axes (m): a tenth of a stride, fine
+/// enough for the 0.3 m gaps between furniture the examples have.
+pub const PLANAR_RESOLUTION_M: f64 = 0.05;
+/// Default heading nodes per turn of the Planar algorithm (10 degrees apart).
+pub const PLANAR_HEADING_STEPS: usize = 36;

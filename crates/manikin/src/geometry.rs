@@ -103,6 +103,21 @@ pub enum GeometryError {
         /// What parry reported.
         reason: String,
     },
+    /// Two shapes the collision library has no exact query for: refused when the collision
+    /// world is built, never treated as "no contact".
+    #[error("`{a}` ({a_kind}) against `{b}` ({b_kind}): the collision library has no exact {query} query for this pair of shapes; use a convex hull or primitive for one of them")]
+    UnsupportedPair {
+        /// The first body.
+        a: String,
+        /// Its shape kind.
+        a_kind: String,
+        /// The second body.
+        b: String,
+        /// Its shape kind.
+        b_kind: String,
+        /// The query that is missing (`intersection`, `distance`, `closest points`).
+        query: &'static str,
+    },
 }
 
 /// A parry shape placed in its owner's frame: `owner_from_shape` then the shape.

@@ -17,8 +17,8 @@ fn task() -> Task {
 #[test]
 fn culled_queries_match_brute_force() {
     let t = task();
-    let world = t.collision_world();
-    let fig = &t.figure;
+    let world = t.problem.world();
+    let fig = &t.problem.figure;
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let forearm = fig.link_by_name("forearm_l").expect("link");
     let (mut hits, n) = (0, 3000);
@@ -56,10 +56,15 @@ fn culled_queries_match_brute_force() {
 #[test]
 fn feet_may_touch_the_floor_and_nothing_else_may() {
     let t = task();
-    let world = t.collision_world();
-    let fig = &t.figure;
+    let world = t.problem.world();
+    let fig = &t.problem.figure;
     let mut data = KinematicsData::new(fig);
-    forward_kinematics(fig, &t.start.root.transform(), &t.start.q, &mut data);
+    forward_kinematics(
+        fig,
+        &t.problem.start.root.transform(),
+        &t.problem.start.q,
+        &mut data,
+    );
     let foot = fig.link_by_name("foot_l").expect("foot");
     assert_eq!(
         world.link_hits_scene(foot, &data.world_from_link[foot.index()], 0.01),

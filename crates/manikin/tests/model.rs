@@ -1,7 +1,25 @@
 //! The default human: anthropometry, allowed pairs, rest posture free of self-collision.
 
-use manikin::collision::self_contacts;
-use manikin::model::{build_human, BodyParameters, Sex};
+use manikin::collision::{Body, CollisionWorld};
+use manikin::ids::LinkId;
+use manikin::kinematics::{forward_kinematics, KinematicsData};
+use manikin::model::{build_human, BodyParameters, Figure, RootPose, Sex};
+use manikin::scene::Scene;
+
+/// The link pairs (not allowed to touch) in contact with the figure at `root`, `q`.
+fn self_contacts(fig: &Figure, root: &RootPose, q: &[f64], margin: f64) -> Vec<(LinkId, LinkId)> {
+    let world = CollisionWorld::new(fig, &Scene::default()).expect("world");
+    let mut data = KinematicsData::new(fig);
+    forward_kinematics(fig, &root.transform(), q, &mut data);
+    world
+        .contacts(fig, &data, margin)
+        .into_iter()
+        .filter_map(|c| match (c.a, c.b) {
+            (Body::Link(a), Body::Link(b)) => Some((a, b)),
+            _ => None,
+        })
+        .collect()
+}
 
 /// Bodies from a 5th-percentile woman to a 95th-percentile man and beyond (stature, mass).
 fn bodies() -> Vec<BodyParameters> {
@@ -24,7 +42,9 @@ fn bodies() -> Vec<BodyParameters> {
 }
 
 fn non_adjacent_allowed(fig: &manikin::model::Figure) -> Vec<(String, String)> {
-    fig.allowed_pairs()
+    manikin::collision::AllowedPairs::for_figure(fig)
+        .expect("pairs")
+        .pairs()
         .into_iter()
         .filter(|(a, b)| fig.link(*a).parent != Some(*b) && fig.link(*b).parent != Some(*a))
         .map(|(a, b)| (fig.link(a).name.clone(), fig.link(b).name.clone()))
@@ -59,28 +79,54 @@ fn human_has_the_segments_and_dofs_of_design_4() {
 }
 
 #[test]
-fn rest_posture_is_free_of_self_collision_outside_allowed_pairs() {
+fn allowed_pairs_are_only_adjacent_links_for_every_body() {
+    // For the default body the rest posture touches nothing but its joints, so the rest-contact
+    // rule of `AllowedPairs::for_figure` adds no pair: every allowed pair is a link and its
+    // parent. A heavy body's thighs touch at rest (as they do in people): the one pair the rule
+    // may add; an arm never gets a pass through the trunk, the head or the other arm.
     for body in bodies() {
         let fig = build_human(&body).expect("human");
-        let q = fig.posture("rest").expect("rest").q.clone();
-        let root = fig.standing_root(0.0, 0.0, 0.0);
-        let left = self_contacts(&fig, &root, &q, 0.0);
-        assert!(left.is_empty(), "{body:?}: {left:?}");
         let extra = non_adjacent_allowed(&fig);
-        println!("{body:?}: non-adjacent allowed pairs {extra:?}");
-        // Arms never get a free pass through the trunk, the head or each other.
-        for (a, b) in &extra {
-            let arm = |n: &str| {
-                ["upper_arm", "forearm", "hand"]
-                    .iter()
-                    .any(|p| n.starts_with(p))
-            };
+        if body == BodyParameters::default() {
             assert!(
-                !(arm(a) || arm(b)),
-                "{body:?}: an arm link may touch {a}/{b}"
+                extra.is_empty(),
+                "{body:?}: non-adjacent allowed pairs {extra:?}"
+            );
+            let pairs = manikin::collision::AllowedPairs::for_figure(&fig).expect("pairs");
+            assert_eq!(pairs.pairs().len(), fig.links().len() - 1, "{body:?}");
+        }
+        for (a, b) in &extra {
+            assert!(
+                (a == "thigh_l" && b == "thigh_r") || (a == "thigh_r" && b == "thigh_l"),
+                "{body:?}: {a}/{b} may touch"
             );
         }
     }
+}
+
+#[test]
+fn a_forearm_folded_into_the_thorax_is_refused() {
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let root = fig.standing_root(0.0, 0.0, 0.0);
+    let mut q = fig.posture("rest").expect("rest").q.clone();
+    let set = |q: &mut Vec<f64>, name: &str, deg: f64| {
+        q[fig.dof_by_name(name).expect("dof").index()] = deg.to_radians();
+    };
+    // Upper arm forward and across the body, elbow fully bent: the forearm lies in the chest.
+    set(&mut q, "shoulder_l_flexion", 60.0);
+    set(&mut q, "shoulder_l_rotation", 60.0);
+    set(&mut q, "elbow_l_flexion", 145.0);
+    let names: Vec<(String, String)> = self_contacts(&fig, &root, &q, 0.0)
+        .into_iter()
+        .map(|(a, b)| (fig.link(a).name.clone(), fig.link(b).name.clone()))
+        .collect();
+    assert!(
+        names.iter().any(|(a, b)| {
+            let arm = |n: &str| n == "forearm_l" || n == "hand_l";
+            (arm(a) && b == "thorax") || (arm(b) && a == "thorax")
+        }),
+        "the left forearm or hand must be found in the thorax: {names:?}"
+    );
 }
 
 #[test]

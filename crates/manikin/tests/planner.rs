@@ -17,7 +17,7 @@ fn example(name: &str) -> Task {
 }
 
 fn assert_plans(task: &Task) {
-    let r = plan(task);
+    let r = plan(&task.problem, &task.settings);
     match &r.status {
         PlanStatus::Solved => {}
         other => panic!("{}: {other:?}", task.name),
@@ -32,12 +32,12 @@ fn assert_plans(task: &Task) {
             .fold(0.0, f64::max)
     };
     assert!(
-        err(&first.q, &task.start.q) < 1e-9,
+        err(&first.q, &task.problem.start.q) < 1e-9,
         "{}: first frame",
         task.name
     );
     assert!(
-        err(&last.q, &task.goal.q) < 1e-9,
+        err(&last.q, &task.problem.goal.q) < 1e-9,
         "{}: last frame",
         task.name
     );
@@ -74,9 +74,9 @@ fn walk_around_plans() {
 fn a_blocked_goal_is_a_status_with_its_reason() {
     // The goal root inside the pillar: no planar path, and the status says why.
     let mut t = example("walk-around");
-    t.goal.root.x_m = -0.6;
-    t.goal.root.y_m = 0.0;
-    let r = plan(&t);
+    t.problem.goal.root.x_m = -0.6;
+    t.problem.goal.root.y_m = 0.0;
+    let r = plan(&t.problem, &t.settings);
     match r.status {
         PlanStatus::NoPath {
             ref group,
@@ -96,9 +96,9 @@ fn a_blocked_goal_is_a_status_with_its_reason() {
 #[test]
 fn playback_agrees_with_composing_the_tables_forward() {
     let t = example("walk-around");
-    let r = plan(&t);
+    let r = plan(&t.problem, &t.settings);
     let chain = r.chain.expect("solved");
-    let start = manikin::planner::Config::from(&t.start);
+    let start = t.problem.start.clone();
     let tables = chain.compose_forward(&start);
     let mut worst_level = vec![0.0f64; chain.levels.len()];
     for (level, table) in tables.iter().enumerate() {
@@ -136,16 +136,23 @@ fn playback_agrees_with_composing_the_tables_forward() {
 #[test]
 fn sibling_branches_play_back_consistently_report_fig_10() {
     use manikin::planner::chain::Level;
-    use manikin::planner::{freeangles, Chain, Config};
+    use manikin::planner::control::freeangles;
+    use manikin::planner::Chain;
 
     let t = example("walk-around");
     let (d0, d1, d2) = (
-        t.figure.dof_by_name("lumbar_flexion").expect("dof"),
-        t.figure.dof_by_name("shoulder_l_flexion").expect("dof"),
-        t.figure.dof_by_name("shoulder_r_flexion").expect("dof"),
+        t.problem.figure.dof_by_name("lumbar_flexion").expect("dof"),
+        t.problem
+            .figure
+            .dof_by_name("shoulder_l_flexion")
+            .expect("dof"),
+        t.problem
+            .figure
+            .dof_by_name("shoulder_r_flexion")
+            .expect("dof"),
     );
-    let base = Config::from(&t.start);
-    let mut chain = Chain::new(t.start.root, None);
+    let base = t.problem.start.clone();
+    let mut chain = Chain::new(t.problem.start.root, None);
     let n = 41;
     let lin = |k: usize| k as f64 / (n - 1) as f64;
     // b0: one group without a t axis (nothing below moves), lumbar flexion 0 -> 0.4 rad.
@@ -228,7 +235,7 @@ fn a_group_goes_back_in_t_when_the_scene_demands_it_report_fig_4() {
     use manikin::planner::chain::Level;
     let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fig4-backtrack.toml");
     let task = Task::load(&p, &[]).expect("task");
-    let r = plan(&task);
+    let r = plan(&task.problem, &task.settings);
     assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.status);
     assert!(r.motion.as_ref().is_some_and(|m| m.verified));
     let chain = r.chain.expect("chain");

@@ -55,7 +55,7 @@ fn two_apertures_moves_more_than_twenty_dofs() {
 fn a_minimal_task_uses_the_defaults() {
     let t = load(MINIMAL).expect("valid");
     assert_eq!(t.name, "t");
-    assert_eq!(t.grouping.order.len(), 1, "only the left arm moves");
+    assert_eq!(t.problem.grouping.order.len(), 1, "only the left arm moves");
     assert!(check(&t).valid);
 }
 
@@ -171,7 +171,7 @@ fn overrides_apply_before_validation() {
         ("figure.stature_m".into(), "1.60".into()),
     ];
     let t = Task::from_text(MINIMAL, &examples(), "t.toml", "t", &o).expect("valid");
-    let b = t.figure.body().expect("body");
+    let b = t.problem.figure.body().expect("body");
     assert_eq!(b.sex, manikin::model::Sex::Female);
     assert!((b.stature_m - 1.60).abs() < 1e-12);
     let bad = vec![("figure.stature_m".to_string(), "-3".to_string())];
@@ -187,17 +187,26 @@ fn a_moving_dof_outside_the_planned_branches_is_refused() {
 
 #[test]
 fn projection_is_chosen_per_joint_and_bad_kinds_are_refused() {
-    use manikin::task::Projection;
+    use manikin::planner::Projection;
     let p =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/walk-around.toml");
     let set = |v: &str| vec![("strength.projection".to_string(), v.to_string())];
     let t = manikin::task::Task::load(&p, &set(r#"{ default = "linear", elbow_r = "quadratic" }"#))
         .expect("loads");
-    let elbow = t.figure.dof_by_name("elbow_r_flexion").expect("dof");
-    let wrist = t.figure.dof_by_name("wrist_r_flexion").expect("dof");
-    assert_eq!(t.strength.projection[elbow.index()], Projection::Quadratic);
-    assert_eq!(t.strength.projection[wrist.index()], Projection::Linear);
-    assert!((Projection::Quadratic.f(0.5) - 0.25).abs() < 1e-12);
+    let elbow = t
+        .problem
+        .figure
+        .dof_by_name("elbow_r_flexion")
+        .expect("dof");
+    let wrist = t
+        .problem
+        .figure
+        .dof_by_name("wrist_r_flexion")
+        .expect("dof");
+    assert_eq!(t.settings.projection[elbow.index()], Projection::Quadratic);
+    assert_eq!(t.settings.projection[wrist.index()], Projection::Linear);
+    // Report Fig. 13 b: more time near the final value, so past half of it at half of t.
+    assert!((Projection::Quadratic.f(0.5) - 0.75).abs() < 1e-12);
     assert!((Projection::Linear.f(0.5) - 0.5).abs() < 1e-12);
     let e = manikin::task::Task::load(&p, &set(r#"{ elbow_r = "cubic" }"#)).expect_err("refused");
     let msg = e.to_string();

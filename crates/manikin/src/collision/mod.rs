@@ -1,14 +1,24 @@
 //! Collision and clearance queries of a figure against a scene and against itself (parry3d).
 //!
 //! Entry points: [`CollisionWorld`] (the scene's colliders behind a bounding-volume hierarchy,
-//! the figure's colliders, the held objects), [`CollisionWorld::link_hits_scene`],
-//! [`CollisionWorld::link_clearance`], [`CollisionWorld::contacts`], [`self_contacts`],
+//! the figure's colliders, the held objects, the [`AllowedPairs`]),
+//! [`CollisionWorld::link_hits_scene`],
+//! [`CollisionWorld::link_clearance`], [`CollisionWorld::contacts`],
 //! [`shape_query`] (one exact query between two shapes, for tests against other libraries).
 //!
 //! "Hit with margin m" means the exact distance between the two shapes is below m (m = 0: they
 //! overlap or touch). Culling: a link's world bounding box, grown by the margin, is tested
 //! against the scene's BVH (parry's `Bvh`) and against the other link's box before any exact
 //! query. The floor is a half-space kept outside the BVH.
+//!
+//! Every pair of shape kinds that can meet (link and link, link and object, held object and
+//! object, link or object and the floor) is tried once when the world is built: a pair parry
+//! has no exact query for is refused then ([`GeometryError::UnsupportedPair`], naming both
+//! bodies), so no query answers "no contact" for want of an algorithm.
+
+pub mod allowed;
+
+pub use allowed::AllowedPairs;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
@@ -18,8 +28,8 @@ use serde::Serialize;
 
 use crate::geometry::{Collider, GeometryError, Shape, Transform, Vec3};
 use crate::ids::{LinkId, ObjectId};
-use crate::kinematics::{forward_kinematics, KinematicsData};
-use crate::model::{Figure, RootPose};
+use crate::kinematics::KinematicsData;
+use crate::model::Figure;
 use crate::scene::Scene;
 
 /// One side of a contact.
@@ -44,7 +54,9 @@ pub struct Contact {
     pub distance_m: f64,
 }
 
+#[derive(Clone)]
 struct WorldObject {
+    name: String,
     world_from_object: Transform,
     collider: Collider,
     /// `allowed[link]`: may this link touch the object?
@@ -63,15 +75,30 @@ pub struct Held {
 }
 
 /// The figure's and the scene's colliders, ready for queries. Immutable and `Sync`.
+#[derive(Clone)]
 pub struct CollisionWorld {
     objects: Vec<WorldObject>,
     bvh: Bvh,
-    floor: Option<(f64, Vec<bool>)>,
+    /// The floor: its height, which links may touch it, and its half-space at that height.
+    floor: Option<(f64, Vec<bool>, Collider)>,
     links: Vec<Vec<Collider>>,
     /// Per link, a sphere (centre in the link frame, radius) holding all its shapes: the cheap
     /// first test of link pairs.
     link_spheres: Vec<(Vec3, f64)>,
+    link_names: Vec<String>,
     held: Vec<Held>,
+    allowed: AllowedPairs,
+}
+
+impl std::fmt::Debug for CollisionWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CollisionWorld")
+            .field("objects", &self.objects.len())
+            .field("links", &self.links.len())
+            .field("floor", &self.floor.as_ref().map(|x| x.0))
+            .field("held", &self.held)
+            .finish()
+    }
 }
 
 /// A sphere holding every collider (centre in the owner's frame, radius).
@@ -112,21 +139,43 @@ fn hit(pa: &Transform, a: &Collider, pb: &Transform, b: &Collider, margin: f64) 
         let reach = ca.radius + cb.radius + margin.max(0.0);
         return (pa - pb).length_squared() <= reach * reach;
     }
+    // Every pair that can meet was found answerable when the world was built
+    // (`CollisionWorld::check_pairs`); were one not, it would count as a contact, never as none.
     if margin <= 0.0 {
         return query::intersection_test(&wa, &*a.shape, &wb, &*b.shape)
             .map(|r| r.intersecting)
-            .unwrap_or(false);
+            .unwrap_or(true);
     }
     match query::closest_points(&wa, &*a.shape, &wb, &*b.shape, margin) {
-        Ok(ClosestPoints::Intersecting) | Ok(ClosestPoints::WithinMargin(..)) => true,
-        Ok(ClosestPoints::Disjoint) | Err(_) => false,
+        Ok(ClosestPoints::Intersecting) | Ok(ClosestPoints::WithinMargin(..)) | Err(_) => true,
+        Ok(ClosestPoints::Disjoint) => false,
     }
 }
 
 fn dist(pa: &Transform, a: &Collider, pb: &Transform, b: &Collider) -> f64 {
+    // Answerable by construction (see `hit`); 0, a contact, were it not.
     query::distance(&world(pa, a), &*a.shape, &world(pb, b), &*b.shape)
         .map(|d| d.distance)
-        .unwrap_or(f64::INFINITY)
+        .unwrap_or(0.0)
+}
+
+/// Which exact query, if any, parry lacks for this pair of shapes.
+fn missing_query(a: &Collider, b: &Collider) -> Option<&'static str> {
+    let (pa, pb) = (
+        Transform::IDENTITY,
+        Transform::from_translation(Vec3::new(0.0, 0.0, 10.0)),
+    );
+    let (wa, wb) = (world(&pa, a), world(&pb, b));
+    if query::intersection_test(&wa, &*a.shape, &wb, &*b.shape).is_err() {
+        return Some("intersection");
+    }
+    if query::distance(&wa, &*a.shape, &wb, &*b.shape).is_err() {
+        return Some("distance");
+    }
+    if query::closest_points(&wa, &*a.shape, &wb, &*b.shape, 0.01).is_err() {
+        return Some("closest points");
+    }
+    None
 }
 
 fn aabb_of(t: &Transform, colliders: &[Collider]) -> Option<Aabb> {
@@ -145,10 +194,25 @@ pub fn link_colliders(figure: &Figure) -> Result<Vec<Vec<Collider>>, GeometryErr
         .collect()
 }
 
+fn shape_kind(c: &Collider) -> String {
+    format!("{:?}", c.shape.shape_type()).to_lowercase()
+}
+
 impl CollisionWorld {
-    /// Builds the colliders of `figure` and `scene`. Names in `allowed_links` that are not links
-    /// of the figure are ignored here (the task validation reports them).
+    /// Builds the colliders of `figure` and `scene`, with the figure's [`AllowedPairs`]. Names in
+    /// `allowed_links` that are not links of the figure are ignored here (the task validation
+    /// reports them). Refuses a pair of shapes that can meet and that parry cannot answer.
     pub fn new(figure: &Figure, scene: &Scene) -> Result<Self, GeometryError> {
+        let allowed = AllowedPairs::for_figure(figure)?;
+        Self::with_allowed(figure, scene, allowed)
+    }
+
+    /// [`CollisionWorld::new`] with these allowed pairs.
+    pub fn with_allowed(
+        figure: &Figure,
+        scene: &Scene,
+        allowed: AllowedPairs,
+    ) -> Result<Self, GeometryError> {
         let links = link_colliders(figure)?;
         let n = figure.links().len();
         let allow = |names: &[String]| {
@@ -163,6 +227,7 @@ impl CollisionWorld {
         let mut objects = Vec::new();
         for o in &scene.objects {
             objects.push(WorldObject {
+                name: o.name.clone(),
                 world_from_object: o.world_from_object,
                 collider: o.shape.to_collider()?,
                 allowed: allow(&o.allowed_links),
@@ -177,35 +242,103 @@ impl CollisionWorld {
             })
             .collect();
         let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
-        let floor = scene
-            .floor
-            .as_ref()
-            .map(|f| (f.height_m, allow(&f.allowed_links)));
+        let floor = scene.floor.as_ref().map(|f| {
+            let half = Collider {
+                owner_from_shape: Transform::from_translation(Vec3::new(0.0, 0.0, f.height_m)),
+                shape: SharedShape::new(HalfSpace::new(Vec3::Z)),
+            };
+            (f.height_m, allow(&f.allowed_links), half)
+        });
         let link_spheres = links.iter().map(|c| bounding_sphere(c)).collect();
-        Ok(CollisionWorld {
+        let world = CollisionWorld {
             objects,
             bvh,
             floor,
             links,
             link_spheres,
+            link_names: figure.links().iter().map(|l| l.name.clone()).collect(),
             held: Vec::new(),
-        })
+            allowed,
+        };
+        world.check_pairs()?;
+        Ok(world)
     }
 
-    /// The same world with `held` objects attached to their links.
-    pub fn with_held(mut self, held: Vec<Held>) -> Self {
+    /// The same world with `held` objects attached to their links (their shapes checked
+    /// against every shape they can meet).
+    pub fn with_held(mut self, held: Vec<Held>) -> Result<Self, GeometryError> {
         self.held = held;
-        self
+        self.check_pairs()?;
+        Ok(self)
+    }
+
+    /// The pairs allowed to touch.
+    pub fn allowed(&self) -> &AllowedPairs {
+        &self.allowed
+    }
+
+    /// Every kind of shape pair that can meet has its exact queries, else the pair is named.
+    /// Links meet links and objects; a held object meets objects, links and other held objects;
+    /// the floor meets links and held objects. Each distinct pair of shape kinds is tried once.
+    fn check_pairs(&self) -> Result<(), GeometryError> {
+        let link_shapes = self
+            .links
+            .iter()
+            .enumerate()
+            .flat_map(|(i, cs)| cs.iter().map(move |c| (self.link_names[i].as_str(), c)));
+        let object_shapes = self.objects.iter().map(|o| (o.name.as_str(), &o.collider));
+        let held_shapes: Vec<(&str, &Collider)> = self
+            .held
+            .iter()
+            .map(|h| {
+                let o = &self.objects[h.object.index()];
+                (o.name.as_str(), &o.collider)
+            })
+            .collect();
+        let links: Vec<_> = link_shapes.collect();
+        let objects: Vec<_> = object_shapes.collect();
+        let floor_side: Vec<(&str, &Collider)> = match &self.floor {
+            Some((_, _, floor)) => vec![("floor", floor)],
+            None => Vec::new(),
+        };
+        let meet: [(&[(&str, &Collider)], &[(&str, &Collider)]); 5] = [
+            (&links, &links),
+            (&links, &objects),
+            (&held_shapes, &objects),
+            (&held_shapes, &links),
+            (&floor_side, &links),
+        ];
+        let mut tried: Vec<(parry3d_f64::shape::ShapeType, parry3d_f64::shape::ShapeType)> =
+            Vec::new();
+        for (left, right) in meet
+            .into_iter()
+            .chain([(floor_side.as_slice(), held_shapes.as_slice())])
+        {
+            for (na, a) in left {
+                for (nb, b) in right {
+                    let key = (a.shape.shape_type(), b.shape.shape_type());
+                    if tried.contains(&key) {
+                        continue;
+                    }
+                    tried.push(key);
+                    if let Some(query) = missing_query(a, b) {
+                        return Err(GeometryError::UnsupportedPair {
+                            a: na.to_string(),
+                            a_kind: shape_kind(a),
+                            b: nb.to_string(),
+                            b_kind: shape_kind(b),
+                            query,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The objects currently held.
     pub fn held(&self) -> &[Held] {
         &self.held
-    }
-
-    /// Number of scene objects.
-    pub fn object_count(&self) -> usize {
-        self.objects.len()
     }
 
     fn is_held(&self, o: usize) -> bool {
@@ -223,17 +356,12 @@ impl CollisionWorld {
         margin: f64,
     ) -> Option<Body> {
         let aabb = aabb_of(pose, colliders)?.loosened(margin.max(0.0));
-        if let Some((h, allowed)) = &self.floor {
+        if let Some((h, allowed, floor)) = &self.floor {
             let ok = link.is_some_and(|l| allowed[l.index()]);
             if !ok && aabb.mins.z < h + margin {
-                let half = SharedShape::new(HalfSpace::new(Vec3::Z));
-                let floor = Collider {
-                    owner_from_shape: Transform::from_translation(Vec3::new(0.0, 0.0, *h)),
-                    shape: half,
-                };
                 if colliders
                     .iter()
-                    .any(|c| hit(pose, c, &Transform::IDENTITY, &floor, margin))
+                    .any(|c| hit(pose, c, &Transform::IDENTITY, floor, margin))
                 {
                     return Some(Body::Floor);
                 }
@@ -315,7 +443,7 @@ impl CollisionWorld {
                 }
             }
         }
-        if let Some((h, allowed)) = &self.floor {
+        if let Some((h, allowed, _)) = &self.floor {
             if !allowed[link.index()] {
                 if let Some(bb) = aabb_of(world_from_link, cs) {
                     // For convex shapes the lowest point of the box is the lowest point of the shape.
@@ -330,7 +458,7 @@ impl CollisionWorld {
     }
 
     /// Every contact closer than `margin` in the posture of `data`: links against the scene,
-    /// links against links (pairs allowed by the figure excluded), held objects against the scene
+    /// links against links (allowed pairs excluded), held objects against the scene
     /// and against links other than their holder.
     pub fn contacts(&self, figure: &Figure, data: &KinematicsData, margin: f64) -> Vec<Contact> {
         let mut out = Vec::new();
@@ -348,7 +476,7 @@ impl CollisionWorld {
             }
             for j in i + 1..n {
                 let m = LinkId::from_index(j);
-                if figure.is_allowed_pair(l, m) {
+                if self.allowed.allows(l, m) {
                     continue;
                 }
                 if self.links_hit(l, p, m, &data.world_from_link[j], margin) {
@@ -420,13 +548,13 @@ impl CollisionWorld {
     /// Whether held object `h`, with the figure at `data`, comes closer than `margin` to the scene
     /// (when `with_scene`), to any of `links` (its holder excepted), or to another of `others`
     /// (held objects).
-    pub fn held_hits(
+    pub fn held_hits<'h>(
         &self,
         h: &Held,
         data: &KinematicsData,
         with_scene: bool,
         links: &[LinkId],
-        others: &[&Held],
+        others: impl IntoIterator<Item = &'h Held>,
         margin: f64,
     ) -> bool {
         let pose = self.held_pose(h, data);
@@ -451,44 +579,25 @@ impl CollisionWorld {
                 return true;
             }
         }
-        others.iter().filter(|x| x.object != h.object).any(|x| {
-            let xp = self.held_pose(x, data);
-            hit(
-                &pose,
-                &o.collider,
-                &xp,
-                &self.objects[x.object.index()].collider,
-                margin,
-            )
-        })
+        others
+            .into_iter()
+            .filter(|x| x.object != h.object)
+            .any(|x| {
+                let xp = self.held_pose(x, data);
+                hit(
+                    &pose,
+                    &o.collider,
+                    &xp,
+                    &self.objects[x.object.index()].collider,
+                    margin,
+                )
+            })
     }
 
     /// The world pose of a held object when its holder is at `data`'s posture.
     pub fn held_pose(&self, held: &Held, data: &KinematicsData) -> Transform {
         data.world_from_link[held.link.index()] * held.link_from_object
     }
-}
-
-/// The pairs of links (not already allowed) closer than `margin` with the figure at `root`, `q`.
-pub fn self_contacts(
-    figure: &Figure,
-    root: &RootPose,
-    q: &[f64],
-    margin: f64,
-) -> Vec<(LinkId, LinkId)> {
-    let Ok(world) = CollisionWorld::new(figure, &Scene::default()) else {
-        return Vec::new();
-    };
-    let mut data = KinematicsData::new(figure);
-    forward_kinematics(figure, &root.transform(), q, &mut data);
-    world
-        .contacts(figure, &data, margin)
-        .into_iter()
-        .filter_map(|c| match (c.a, c.b) {
-            (Body::Link(a), Body::Link(b)) => Some((a, b)),
-            _ => None,
-        })
-        .collect()
 }
 
 /// One exact query between two shapes at world poses: (do they intersect, their distance).

@@ -39,7 +39,7 @@ use crate::ids::LinkId;
 use crate::model::Figure;
 use crate::planner::chain::interpolate_table;
 use crate::planner::PlanResult;
-use crate::task::Task;
+use crate::planner::Problem;
 
 /// Why a figure's motion cannot be written as BVH.
 #[derive(Debug, Error)]
@@ -171,8 +171,8 @@ fn write_link(
 }
 
 /// `motion.bvh` of a solved plan (`Ok(None)` when there is no motion).
-pub fn motion_bvh(task: &Task, result: &PlanResult) -> Result<Option<String>, BvhError> {
-    let fig = &task.figure;
+pub fn motion_bvh(problem: &Problem, result: &PlanResult) -> Result<Option<String>, BvhError> {
+    let fig = &problem.figure;
     let chans = channels(fig)?;
     let Some(m) = &result.motion else {
         return Ok(None);

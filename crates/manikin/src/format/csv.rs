@@ -7,11 +7,11 @@
 use std::fmt::Write;
 
 use crate::planner::PlanResult;
-use crate::task::Task;
+use crate::planner::Problem;
 
 /// `motion.csv` of a plan (a header only when there is no motion).
-pub fn motion_csv(task: &Task, result: &PlanResult) -> String {
-    let dofs = task.figure.dofs();
+pub fn motion_csv(problem: &Problem, result: &PlanResult) -> String {
+    let dofs = problem.figure.dofs();
     let mut s = String::from("time_s,root_x_m,root_y_m,root_z_m,root_heading_deg");
     for d in dofs {
         let _ = write!(s, ",{}_deg", d.name);

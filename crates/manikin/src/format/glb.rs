@@ -26,7 +26,7 @@ use super::y_up_rotation;
 use crate::geometry::{Shape, Transform, Vec3};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::planner::PlanResult;
-use crate::task::Task;
+use crate::planner::Problem;
 
 fn to_y_up(t: &Transform) -> ([f64; 3], [f64; 4]) {
     let c = y_up_rotation();
@@ -126,8 +126,8 @@ fn node(name: &str, pose: &Transform, mesh: Option<usize>, extras: Value) -> Val
 }
 
 /// `motion.glb` for a solved plan of `task` (a scene without animation when there is no motion).
-pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
-    let fig = &task.figure;
+pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
+    let fig = &problem.figure;
     let mut b = Builder::default();
     let materials = json!([
         {"name": "figure", "pbrMetallicRoughness": {"baseColorFactor": [0.85, 0.66, 0.52, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8}},
@@ -147,15 +147,17 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
         .map(|m| m.times_s.clone())
         .unwrap_or_default();
     let mut data = KinematicsData::new(fig);
-    let start_root = task.start.root;
-    forward_kinematics(fig, &start_root.transform(), &task.start.q, &mut data);
+    let start_root = problem.start.root;
+    forward_kinematics(fig, &start_root.transform(), &problem.start.q, &mut data);
     let start_poses = data.world_from_link.clone();
 
     // Scene: obstacles and objects.
     let mut scene_children = Vec::new();
-    let mut object_node = vec![usize::MAX; task.scene.objects.len()];
-    let mut allowed: Vec<[String; 2]> = fig
-        .allowed_pairs()
+    let mut object_node = vec![usize::MAX; problem.scene.objects.len()];
+    let mut allowed: Vec<[String; 2]> = problem
+        .world()
+        .allowed()
+        .pairs()
         .into_iter()
         .map(|(a, c)| {
             [
@@ -165,8 +167,8 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
         })
         .collect();
     nodes.push(Value::Null); // `scene`, filled below
-    for (i, o) in task.scene.objects.iter().enumerate() {
-        let held = task.holds.iter().find(|h| h.object.index() == i);
+    for (i, o) in problem.scene.objects.iter().enumerate() {
+        let held = problem.holds.iter().find(|h| h.object.index() == i);
         let material = if o.holdable { 2 } else { 1 };
         let mesh = b.mesh(&o.name, std::slice::from_ref(&o.shape), material);
         let pose = match held {
@@ -184,7 +186,7 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
             allowed.push([l.clone(), o.name.clone()]);
         }
     }
-    if let Some(f) = &task.scene.floor {
+    if let Some(f) = &problem.scene.floor {
         let half = 3.0;
         let shape = Shape::Box {
             center: [0.0, 0.0, -0.005],
@@ -236,8 +238,8 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
         let n_links = fig.links().len();
         let mut tr: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 3); n_links];
         let mut ro: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 4); n_links];
-        let mut htr: Vec<Vec<f32>> = vec![Vec::new(); task.holds.len()];
-        let mut hro: Vec<Vec<f32>> = vec![Vec::new(); task.holds.len()];
+        let mut htr: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
+        let mut hro: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
         for c in &frames {
             forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
             for i in 0..n_links {
@@ -245,7 +247,7 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
                 tr[i].extend(t.iter().map(|x| *x as f32));
                 ro[i].extend(r.iter().map(|x| *x as f32));
             }
-            for (k, h) in task.holds.iter().enumerate() {
+            for (k, h) in problem.holds.iter().enumerate() {
                 let (t, r) = to_y_up(&(data.world_from_link[h.link.index()] * h.link_from_object));
                 htr[k].extend(t.iter().map(|x| *x as f32));
                 hro[k].extend(r.iter().map(|x| *x as f32));
@@ -261,7 +263,7 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
                     std::mem::take(&mut ro[i]),
                 )
             })
-            .chain(task.holds.iter().enumerate().map(|(k, h)| {
+            .chain(problem.holds.iter().enumerate().map(|(k, h)| {
                 (
                     object_node[h.object.index()],
                     std::mem::take(&mut htr[k]),
@@ -277,7 +279,7 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
             samplers.push(json!({"input": input, "output": ra, "interpolation": "LINEAR"}));
             channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "rotation"}}));
         }
-        animations.push(json!({"name": task.name, "samplers": samplers, "channels": channels}));
+        animations.push(json!({"name": problem.name, "samplers": samplers, "channels": channels}));
     }
 
     while b.bin.len() % 4 != 0 {
@@ -286,7 +288,7 @@ pub fn motion_glb(task: &Task, result: &PlanResult) -> Vec<u8> {
     let mut root = json!({
         "asset": {"version": "2.0", "generator": concat!("manikin ", env!("CARGO_PKG_VERSION"))},
         "scene": 0,
-        "scenes": [{"name": task.name, "nodes": [0, figure_index]}],
+        "scenes": [{"name": problem.name, "nodes": [0, figure_index]}],
         "nodes": nodes,
         "meshes": b.meshes,
         "materials": materials,

@@ -19,7 +19,7 @@ use thiserror::Error;
 
 use crate::geometry::{Quat, Vec3};
 use crate::planner::PlanResult;
-use crate::task::Task;
+use crate::planner::{Problem, Settings};
 
 /// The rotation `C` taking our Z-up world to the Y-up one of glTF and BVH: a quarter turn of
 /// -90 degrees about X (world Z becomes Y, world Y becomes -Z).
@@ -111,7 +111,12 @@ pub struct Written {
 /// out, with the reason in [`Written::skipped`], when there is no motion or the figure has a
 /// DOF BVH cannot describe ([`bvh::BvhError`]); an earlier plan's `motion.bvh` there is then
 /// removed (and said so), since it would contradict the new `motion.json`.
-pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Written, OutputError> {
+pub fn write_result(
+    problem: &Problem,
+    settings: &Settings,
+    result: &PlanResult,
+    dir: &Path,
+) -> Result<Written, OutputError> {
     check_output_dir(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
         path: dir.to_path_buf(),
@@ -124,7 +129,7 @@ pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Writ
         "groups": result.stats.groups.iter().map(|g| serde_json::json!({"name": g.name, "attempt": g.attempt, "time_s": g.time_s})).collect::<Vec<_>>(),
     });
     let mut skipped = Vec::new();
-    let bvh = match bvh::motion_bvh(task, result) {
+    let bvh = match bvh::motion_bvh(problem, result) {
         Ok(Some(b)) => Some(b),
         Ok(None) => {
             skipped.push("motion.bvh not written: there is no motion".to_string());
@@ -147,10 +152,10 @@ pub fn write_result(task: &Task, result: &PlanResult, dir: &Path) -> Result<Writ
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         (
             "motion.json",
-            motion::motion_json(task, result).into_bytes(),
+            motion::motion_json(problem, settings, result).into_bytes(),
         ),
-        ("motion.glb", glb::motion_glb(task, result)),
-        ("motion.csv", csv::motion_csv(task, result).into_bytes()),
+        ("motion.glb", glb::motion_glb(problem, result)),
+        ("motion.csv", csv::motion_csv(problem, result).into_bytes()),
         ("timing.json", format!("{timing:#}\n").into_bytes()),
     ];
     if let Some(b) = bvh {

@@ -8,7 +8,7 @@
 use serde::Serialize;
 
 use crate::planner::{PlanResult, PlanStats, PlanStatus};
-use crate::task::Task;
+use crate::planner::{Problem, Settings};
 
 /// The format's name and version, first in the file.
 pub const FORMAT: &str = "manikin.motion";
@@ -49,7 +49,7 @@ struct Frame {
 
 #[derive(Serialize)]
 struct StrengthSummary<'a> {
-    percentile: f64,
+    percentile: Option<f64>,
     enforced: bool,
     weights: [f64; 3],
     /// `{dof, frame, utilization}` of the largest utilization.
@@ -101,8 +101,8 @@ struct MotionFile<'a> {
 }
 
 /// `motion.json` for a plan of `task`, pretty-printed, ending in a newline.
-pub fn motion_json(task: &Task, result: &PlanResult) -> String {
-    let fig = &task.figure;
+pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) -> String {
+    let fig = &problem.figure;
     let frames = result
         .motion
         .as_ref()
@@ -131,8 +131,8 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
     let file = MotionFile {
         format: FORMAT,
         version: VERSION,
-        task: &task.name,
-        seed: task.options.seed,
+        task: &problem.name,
+        seed: settings.seed,
         figure: FigureEntry {
             name: fig.name(),
             body: fig.body(),
@@ -162,16 +162,16 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
         frames,
         verification: result.motion.as_ref().map(|m| Verification {
             verified: m.verified,
-            method: "exact (parry3d) at every frame and 3 evenly spaced points between frames, margin 0",
+            method: "exact (parry3d) at every frame and, between frames, at evenly spaced points no more than a quarter degree of summed joint and heading change or 5 mm of root travel apart, margin 0",
             first_contact: m.first_contact.as_ref(),
         }),
         strength: StrengthSummary {
-            percentile: task.strength.percentile,
-            enforced: task.strength.enforce,
+            percentile: problem.strength.percentile,
+            enforced: settings.strength.enforce,
             weights: [
-                task.strength.work_weight,
-                task.strength.comfort_weight,
-                task.strength.fatigue_weight,
+                settings.strength.work_weight,
+                settings.strength.comfort_weight,
+                settings.strength.fatigue_weight,
             ],
             peak: result.motion.as_ref().and_then(|m| m.peak_utilization()).map(|(u, k, d)| Peak {
                 dof: &fig.dofs()[d].name,
@@ -184,9 +184,8 @@ pub fn motion_json(task: &Task, result: &PlanResult) -> String {
                 .iter()
                 .enumerate()
                 .filter(|(d, _)| {
-                    !task
+                    !problem
                         .strength
-                        .model
                         .has_data(crate::ids::DofId::from_index(*d))
                 })
                 .map(|(_, x)| x.name.as_str())

@@ -181,8 +181,6 @@ pub struct Figure {
     joints: Vec<Joint>,
     dofs: Vec<Dof>,
     postures: Vec<Posture>,
-    /// Row-major `n_links x n_links`: may the two links touch?
-    allowed: Vec<bool>,
     /// For each link, the DOFs on the path from the root to it, proximal first.
     chain_dofs: Vec<Vec<DofId>>,
     link_index: HashMap<String, LinkId>,
@@ -253,23 +251,6 @@ impl Figure {
     pub fn dof_moves_link(&self, dof: DofId, link: LinkId) -> bool {
         self.chain_dofs[link.index()].binary_search(&dof).is_ok()
     }
-    /// May links `a` and `b` touch (adjacent, or touching in the rest posture)?
-    pub fn is_allowed_pair(&self, a: LinkId, b: LinkId) -> bool {
-        self.allowed[a.index() * self.links.len() + b.index()]
-    }
-    /// The allowed pairs, each once, lower id first.
-    pub fn allowed_pairs(&self) -> Vec<(LinkId, LinkId)> {
-        let n = self.links.len();
-        let mut out = Vec::new();
-        for i in 0..n {
-            for j in i + 1..n {
-                if self.allowed[i * n + j] {
-                    out.push((LinkId::from_index(i), LinkId::from_index(j)));
-                }
-            }
-        }
-        out
-    }
     /// Height of the root frame above the floor when standing (m).
     pub fn standing_height_m(&self) -> f64 {
         self.standing_height_m
@@ -314,13 +295,6 @@ impl Figure {
             heading_rad,
             z_m: self.standing_height_m,
         }
-    }
-
-    /// Replaces the allowed-pair table (used by the builder once rest contacts are known).
-    pub(crate) fn set_allowed(&mut self, a: LinkId, b: LinkId) {
-        let n = self.links.len();
-        self.allowed[a.index() * n + b.index()] = true;
-        self.allowed[b.index() * n + a.index()] = true;
     }
 }
 
@@ -368,10 +342,8 @@ pub struct FigureBuilder {
     joints: Vec<Joint>,
     dofs: Vec<Dof>,
     postures: Vec<(String, Vec<(String, f64)>)>,
-    extra_allowed: Vec<(String, String)>,
     standing_height_m: f64,
     body: Option<BodyParameters>,
-    allow_rest_contacts: Option<String>,
 }
 
 impl FigureBuilder {
@@ -477,19 +449,6 @@ impl FigureBuilder {
         self
     }
 
-    /// Lets two non-adjacent links touch.
-    pub fn allow_pair(&mut self, a: &str, b: &str) -> &mut Self {
-        self.extra_allowed.push((a.to_string(), b.to_string()));
-        self
-    }
-
-    /// Also allows every pair of links that touch in the named posture (DESIGN 6: "pairs that
-    /// touch in the rest pose"). The figure then holds no self-contact in that posture.
-    pub fn allow_contacts_in_posture(&mut self, posture: &str) -> &mut Self {
-        self.allow_rest_contacts = Some(posture.to_string());
-        self
-    }
-
     /// Height of the root frame above the floor when standing (m).
     pub fn standing_height(&mut self, h: f64) -> &mut Self {
         self.standing_height_m = h;
@@ -566,48 +525,18 @@ impl FigureBuilder {
                 q,
             });
         }
-        let mut allowed = vec![false; n * n];
-        for i in 0..n {
-            allowed[i * n + i] = true;
-            if let Some(p) = self.links[i].parent {
-                allowed[i * n + p.index()] = true;
-                allowed[p.index() * n + i] = true;
-            }
-        }
-        for (a, b) in &self.extra_allowed {
-            let ia = link_index
-                .get(a)
-                .ok_or_else(|| ModelError::UnknownLink(a.clone()))?;
-            let ib = link_index
-                .get(b)
-                .ok_or_else(|| ModelError::UnknownLink(b.clone()))?;
-            allowed[ia.index() * n + ib.index()] = true;
-            allowed[ib.index() * n + ia.index()] = true;
-        }
-        let mut fig = Figure {
+        let fig = Figure {
             name: self.name,
             links: self.links,
             joints: self.joints,
             dofs: self.dofs,
             postures,
-            allowed,
             chain_dofs,
             link_index,
             dof_index,
             standing_height_m: self.standing_height_m,
             body: self.body,
         };
-        if let Some(p) = self.allow_rest_contacts {
-            let q = fig
-                .posture(&p)
-                .ok_or_else(|| ModelError::UnknownDof(format!("posture {p}")))?
-                .q
-                .clone();
-            let root = fig.standing_root(0.0, 0.0, 0.0);
-            for (a, b) in crate::collision::self_contacts(&fig, &root, &q, 0.0) {
-                fig.set_allowed(a, b);
-            }
-        }
         Ok(fig)
     }
 }

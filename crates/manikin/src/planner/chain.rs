@@ -1,7 +1,7 @@
 //! The chain of parameterized tables the Control algorithm builds, and how a posture is read
 //! off it (report sections 6, 8, 9; DESIGN 7).
 //!
-//! Entry points: [`Chain`], [`Level`], [`Config`], [`Chain::evaluate`] (the Playback
+//! Entry points: [`Chain`], [`Level`], [`Chain::evaluate`] (the Playback
 //! algorithm's walk back, A4a/A4b), [`Chain::compose_forward`] (the same postures composed level
 //! by level from the bottom up; a test shows the two agree).
 //!
@@ -16,27 +16,9 @@
 
 use serde::Serialize;
 
+use crate::cspace::{lerp_heading, Config};
 use crate::ids::DofId;
 use crate::model::RootPose;
-
-/// A full configuration: root pose and every joint angle.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Config {
-    /// Root pose.
-    pub root: RootPose,
-    /// Joint angles (rad).
-    pub q: Vec<f64>,
-}
-
-impl From<&crate::task::Configuration> for Config {
-    /// A task's start or goal as a planner configuration.
-    fn from(c: &crate::task::Configuration) -> Self {
-        Config {
-            root: c.root,
-            q: c.q.clone(),
-        }
-    }
-}
 
 /// One level of the chain.
 #[derive(Clone, Debug, Serialize)]
@@ -105,12 +87,6 @@ fn uniform(n: usize, x: f64) -> (usize, f64) {
     (j, f - j as f64)
 }
 
-fn lerp_angle(a: f64, b: f64, s: f64) -> f64 {
-    let t = std::f64::consts::TAU;
-    let d = b - a;
-    a + s * (d - t * (d / t).round())
-}
-
 impl Chain {
     /// A chain whose bottom is the planar path, or static at `start_root` when there is none.
     pub fn new(start_root: RootPose, planar: Option<Vec<[f64; 3]>>) -> Chain {
@@ -162,7 +138,7 @@ impl Chain {
                 let b = samples[(j + 1).min(samples.len() - 1)];
                 cfg.root.x_m = a[0] + s * (b[0] - a[0]);
                 cfg.root.y_m = a[1] + s * (b[1] - a[1]);
-                cfg.root.heading_rad = lerp_angle(a[2], b[2], s);
+                cfg.root.heading_rad = lerp_heading(a[2], b[2], s);
                 None
             }
             Level::Group {
@@ -272,17 +248,10 @@ impl Chain {
     }
 }
 
-/// Linear interpolation of a table of configurations sampled at increasing parameters.
+/// Interpolation of a table of configurations sampled at increasing parameters (the space's
+/// rule: [`Config::interpolate`]).
 pub fn interpolate_table(table: &[Config], params: &[f64], p: f64) -> Config {
     let (j, s) = bracket(params, p);
     let k = (j + 1).min(table.len() - 1);
-    let (a, b) = (&table[j], &table[k]);
-    let mut c = a.clone();
-    for (x, (ya, yb)) in c.q.iter_mut().zip(a.q.iter().zip(&b.q)) {
-        *x = ya + s * (yb - ya);
-    }
-    c.root.x_m = a.root.x_m + s * (b.root.x_m - a.root.x_m);
-    c.root.y_m = a.root.y_m + s * (b.root.y_m - a.root.y_m);
-    c.root.heading_rad = lerp_angle(a.root.heading_rad, b.root.heading_rad, s);
-    c
+    table[j].interpolate(&table[k], s)
 }

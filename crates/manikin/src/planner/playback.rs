@@ -4,17 +4,13 @@
 //! each frame walked back through the chain to the planar path, then verified), and
 //! [`branch_parameter`] (A4b: one point of a branch's last group walked back down the branch).
 
-use super::chain::{interpolate_table, Chain, Config};
-use super::{Motion, PlanStats};
-use crate::collision::CollisionWorld;
+use super::chain::Chain;
+use super::problem::Problem;
+use super::result::{Motion, PlanStats};
+use super::settings::Settings;
+use crate::cspace::{Config, FRAME_STEP, VALIDATION_STEP};
 use crate::kinematics::{forward_kinematics, KinematicsData};
-use crate::task::Task;
 
-/// Largest change of any joint between consecutive frames (rad); more frames are played back
-/// when the path needs them, so that linear interpolation between frames stays close to it.
-pub const MAX_FRAME_STEP_RAD: f64 = 1.0_f64 * std::f64::consts::PI / 180.0;
-/// Largest root displacement between consecutive frames (m).
-pub const MAX_FRAME_STEP_M: f64 = 0.01;
 /// Most frames played back.
 pub const MAX_FRAMES: usize = 5000;
 /// Joint speed the motion's timing assumes: the joint that travels furthest moves at this
@@ -39,36 +35,29 @@ pub fn branch_parameter(chain: &Chain, last: usize, first: usize, s: f64, cfg: &
     p
 }
 
-/// A4a: plays back `frames` frames (more when the path needs them) from level `top`, verifies
-/// them, and measures their clearance.
+/// A4a: plays back `settings.playback_frames` frames (more when the path needs them) from
+/// level `top`, verifies them, and measures their clearance.
 pub fn play(
-    task: &Task,
-    world: &CollisionWorld,
+    problem: &Problem,
+    settings: &Settings,
     chain: &Chain,
     top: usize,
-    start: &Config,
-    frames: usize,
     stats: &mut PlanStats,
 ) -> Motion {
-    let fig = &task.figure;
+    let fig = &problem.figure;
+    let world = problem.world();
+    let start = &problem.start;
+    let frames = settings.playback_frames;
     // Frames where the path needs them: start uniform in the top level's parameter, then split
-    // every interval whose largest joint change (or root displacement) is over
-    // MAX_FRAME_STEP_RAD (MAX_FRAME_STEP_M), until none is or MAX_FRAMES is reached. The chain's
-    // speed varies a lot along that parameter, so uniform frames would waste most of them.
+    // every interval over one FRAME_STEP (the largest joint or heading change, the root
+    // displacement), until none is or MAX_FRAMES is reached. The chain's speed varies a lot
+    // along that parameter, so uniform frames would waste most of them.
     let at = |p: f64| {
         let mut c = start.clone();
         chain.evaluate(top, p, &mut c);
         c
     };
-    let steps = |a: &Config, b: &Config| {
-        let dq =
-            a.q.iter()
-                .zip(&b.q)
-                .map(|(x, y)| (x - y).abs())
-                .fold(0.0, f64::max);
-        let dr = (a.root.x_m - b.root.x_m).hypot(a.root.y_m - b.root.y_m);
-        (dq / MAX_FRAME_STEP_RAD).max(dr / MAX_FRAME_STEP_M)
-    };
+    let steps = |a: &Config, b: &Config| FRAME_STEP.steps(a, b);
     let n0 = frames.max(2);
     let mut params: Vec<f64> = (0..n0).map(|k| k as f64 / (n0 - 1) as f64).collect();
     let mut out: Vec<Config> = params.iter().map(|p| at(*p)).collect();
@@ -94,25 +83,27 @@ pub fn play(
         params = p2;
         out = o2;
     }
-    // Verification: every frame and three points between consecutive frames, exact, margin 0,
-    // frames spread over the worker threads (results gathered in frame order).
+    // Verification: every frame, and between consecutive frames as many evenly spaced points
+    // as path validation checks (VALIDATION_STEP), exact, margin 0, frames spread over the
+    // worker threads (results gathered in frame order).
     let describe = |at: f64, c: &crate::collision::Contact| {
         (
             at,
             format!(
                 "{} touches {} ({:.4} m)",
-                crate::check::body_name(task, c.a),
-                crate::check::body_name(task, c.b),
+                problem.body_name(c.a),
+                problem.body_name(c.b),
                 c.distance_m
             ),
         )
     };
-    type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>);
+    /// A frame's first contact, its clearance, its torques, and the points checked after it.
+    type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>, u64);
     let verify_frame = |data: &mut KinematicsData, k: usize| -> FrameCheck {
         let c = &out[k];
         forward_kinematics(fig, &c.root.transform(), &c.q, data);
         let mut tau = vec![0.0; fig.dof_count()];
-        crate::strength::required_torque(fig, data, &task.strength.loads, &mut tau);
+        crate::strength::required_torque(fig, data, &problem.loads, &mut tau);
         let mut found = world
             .contacts(fig, data, 0.0)
             .first()
@@ -124,44 +115,48 @@ pub fn play(
                     .0
             })
             .fold(f64::INFINITY, f64::min);
+        let mut between = 0;
         if k + 1 < out.len() {
-            for j in 1..4 {
+            let n = VALIDATION_STEP.steps(c, &out[k + 1]).ceil().max(1.0) as usize;
+            let mut m = c.clone();
+            for j in 1..n {
                 if found.is_some() {
                     break;
                 }
-                let s = j as f64 / 4.0;
-                let m = interpolate_table(&out[k..=k + 1], &[0.0, 1.0], s);
+                let s = j as f64 / n as f64;
+                m.set_between(c, &out[k + 1], s);
                 forward_kinematics(fig, &m.root.transform(), &m.q, data);
+                between += 1;
                 found = world
                     .contacts(fig, data, 0.0)
                     .first()
                     .map(|x| describe(k as f64 + s, x));
             }
         }
-        (found, clearance, tau)
+        (found, clearance, tau, between)
     };
     use rayon::prelude::*;
     let per_frame: Vec<FrameCheck> = (0..out.len())
         .into_par_iter()
         .map_init(|| KinematicsData::new(fig), |data, k| verify_frame(data, k))
         .collect();
-    let first_contact = per_frame.iter().find_map(|(f, _, _)| f.clone());
-    let clearance: Vec<f64> = per_frame.iter().map(|(_, c, _)| *c).collect();
-    let model = &task.strength.model;
+    let first_contact = per_frame.iter().find_map(|(f, _, _, _)| f.clone());
+    let clearance: Vec<f64> = per_frame.iter().map(|(_, c, _, _)| *c).collect();
+    let samples: u64 = out.len() as u64 + per_frame.iter().map(|x| x.3).sum::<u64>();
+    let model = &problem.strength;
     let utilization: Vec<Vec<Option<f64>>> = per_frame
         .iter()
         .zip(&out)
-        .map(|((_, _, tau), c)| {
+        .map(|((_, _, tau, _), c)| {
             tau.iter()
                 .enumerate()
                 .map(|(d, t)| model.utilization(crate::ids::DofId::from_index(d), c.q[d], *t))
                 .collect()
         })
         .collect();
-    let torque_nm: Vec<Vec<f64>> = per_frame.into_iter().map(|(_, _, t)| t).collect();
+    let torque_nm: Vec<Vec<f64>> = per_frame.into_iter().map(|(_, _, t, _)| t).collect();
     // Each sample checks every link (against the scene and the other links).
-    let checks = (fig.links().len() * (4 * out.len()).saturating_sub(3)) as u64;
-    stats.collision_checks += checks;
+    stats.collision_checks += fig.links().len() as u64 * samples;
     // Timing: the joint that travels furthest moves at JOINT_SPEED_RAD_S, the root walks at
     // WALK_SPEED_M_S, whichever takes longer; frames are evenly spaced in time.
     let mut travel = vec![0.0; fig.dofs().len()];

@@ -1,7 +1,8 @@
 //! The free-cell rule of one planning stage (DESIGN 6): which links and held objects are checked,
 //! against what, with which margin.
 //!
-//! Entry point: [`Stage`]. The links a stage moves are checked against the scene and against
+//! Entry points: [`Stage::new`], [`Workspace`] (one worker's scratch), [`usable_margin`] and
+//! [`first_blocked`] (the margin and path-validation rules every stage shares). The links a stage moves are checked against the scene and against
 //! every link whose pose is known at that stage (links of groups planned before, and links that
 //! ride on the root), allowed pairs excepted. Links of groups not planned yet are ignored, as the
 //! report does. A held object is checked once its holder is moved or known.
@@ -14,14 +15,15 @@
 //! groups no way through an opening or past a shelf; forbidding such cells instead makes early
 //! groups infeasible, since the projected distal posture is only a guess.
 
-use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use super::chain::Config;
+use super::settings::StrengthWeights;
 use crate::collision::{CollisionWorld, Held};
-use crate::ids::LinkId;
+use crate::cspace::{Config, VALIDATION_STEP};
+use crate::ids::{DofId, LinkId};
 use crate::kinematics::KinematicsData;
 use crate::model::Figure;
+use crate::strength::{Load, StrengthModel};
 
 /// One stage's collision rule.
 pub struct Stage<'a> {
@@ -33,6 +35,10 @@ pub struct Stage<'a> {
     pub moved: Vec<LinkId>,
     /// Links whose pose is known and that this stage does not move.
     pub known: Vec<LinkId>,
+    /// `moved` then `known`.
+    checked: Vec<LinkId>,
+    /// The held objects whose holder is moved or known: `(held, moved with this stage)`.
+    held: Vec<(Held, bool)>,
     /// Whether moved links are checked against each other and the known links.
     pub self_collision: bool,
     /// Links of later groups of the same branch (checked against the scene for the look-ahead
@@ -52,12 +58,16 @@ pub struct Stage<'a> {
 /// The strength rule of a stage (report 11.2; DESIGN 9): which DOFs' torques count (the group's
 /// own and every DOF proximal to the links it moves: their loads change as it moves), and how.
 pub struct StageStrength<'a> {
-    /// The task's strength settings (capacities, loads, weights, enforcement).
-    pub settings: &'a crate::task::StrengthSettings,
+    /// The capacities.
+    pub model: &'a StrengthModel,
+    /// The loads on the figure.
+    pub loads: &'a [Load],
+    /// Enforcement and cost weights.
+    pub weights: &'a StrengthWeights,
     /// DOFs whose required torque is checked and costed.
-    pub dofs: Vec<crate::ids::DofId>,
+    pub dofs: Vec<DofId>,
     /// The group's own DOFs (the work term).
-    pub group_dofs: Vec<crate::ids::DofId>,
+    pub group_dofs: Vec<DofId>,
     /// Per DOF of the figure: cells rejected because it was over capacity.
     pub rejected: Vec<AtomicU64>,
 }
@@ -68,45 +78,28 @@ pub const TORQUE_SCALE_NM: f64 = 100.0;
 impl StageStrength<'_> {
     /// A rule for `dofs`, with the group's own `group_dofs`.
     pub fn new<'s>(
-        settings: &'s crate::task::StrengthSettings,
+        model: &'s StrengthModel,
+        loads: &'s [Load],
+        weights: &'s StrengthWeights,
         figure: &Figure,
-        dofs: Vec<crate::ids::DofId>,
-        group_dofs: Vec<crate::ids::DofId>,
+        dofs: Vec<DofId>,
+        group_dofs: Vec<DofId>,
     ) -> StageStrength<'s> {
         StageStrength {
-            settings,
+            model,
+            loads,
+            weights,
             dofs,
             group_dofs,
             rejected: (0..figure.dof_count()).map(|_| AtomicU64::new(0)).collect(),
         }
     }
 
-    /// Runs `f` with the required torques of the posture in `data`, computed into this thread's
-    /// buffer (the free-cell tests allocate nothing).
-    fn with_torques<R>(
-        &self,
-        figure: &Figure,
-        data: &KinematicsData,
-        f: impl FnOnce(&[f64]) -> R,
-    ) -> R {
-        TORQUES.with(|cell| {
-            let mut tau = cell.borrow_mut();
-            tau.resize(figure.dof_count(), 0.0);
-            crate::strength::required_torque(figure, data, &self.settings.loads, &mut tau);
-            f(&tau)
-        })
-    }
-
-    /// The first checked DOF over its capacity at angles `q`: `(dof, required, capacity)`.
-    pub fn over_capacity(
-        &self,
-        figure: &Figure,
-        q: &[f64],
-        data: &KinematicsData,
-    ) -> Option<(crate::ids::DofId, f64, f64)> {
-        self.with_torques(figure, data, |tau| {
-            self.settings.model.first_over(&self.dofs, q, tau)
-        })
+    /// The first checked DOF over its capacity at the posture in `ws` (its torques are
+    /// computed into `ws.tau`): `(dof, required, capacity)`.
+    pub fn over_capacity(&self, figure: &Figure, ws: &mut Workspace) -> Option<(DofId, f64, f64)> {
+        crate::strength::required_torque(figure, &ws.data, self.loads, &mut ws.tau);
+        self.model.first_over(&self.dofs, &ws.cfg.q, &ws.tau)
     }
 
     /// The strength cost rate at angles `q` (report 11.2; DESIGN 9), a cost per unit path length
@@ -120,73 +113,153 @@ impl StageStrength<'_> {
     ///   direction of the step);
     ///
     /// each times its weight from the task.
-    pub fn rate(&self, figure: &Figure, q: &[f64], data: &KinematicsData) -> f64 {
-        let s = self.settings;
+    pub fn rate(&self, figure: &Figure, ws: &mut Workspace) -> f64 {
+        let s = self.weights;
         if s.comfort_weight == 0.0 && s.fatigue_weight == 0.0 && s.work_weight == 0.0 {
             return 0.0;
         }
-        self.with_torques(figure, data, |tau| {
-            let (mut sum, mut n) = (0.0, 0);
-            for d in &self.dofs {
-                if let Some(u) = s.model.utilization(*d, q[d.index()], tau[d.index()]) {
-                    sum += u;
-                    n += 1;
-                }
+        crate::strength::required_torque(figure, &ws.data, self.loads, &mut ws.tau);
+        let (q, tau) = (&ws.cfg.q, &ws.tau);
+        let (mut sum, mut n) = (0.0, 0);
+        for d in &self.dofs {
+            if let Some(u) = self.model.utilization(*d, q[d.index()], tau[d.index()]) {
+                sum += u;
+                n += 1;
             }
-            let comfort = if n > 0 { sum / n as f64 } else { 0.0 };
-            let norm = |ds: &[crate::ids::DofId]| {
-                ds.iter()
-                    .map(|d| tau[d.index()].powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-                    / TORQUE_SCALE_NM
-            };
-            s.comfort_weight * comfort
-                + s.fatigue_weight * norm(&self.dofs)
-                + s.work_weight * norm(&self.group_dofs)
-        })
+        }
+        let comfort = if n > 0 { sum / n as f64 } else { 0.0 };
+        let norm = |ds: &[DofId]| {
+            ds.iter()
+                .map(|d| tau[d.index()].powi(2))
+                .sum::<f64>()
+                .sqrt()
+                / TORQUE_SCALE_NM
+        };
+        s.comfort_weight * comfort
+            + s.fatigue_weight * norm(&self.dofs)
+            + s.work_weight * norm(&self.group_dofs)
     }
 }
 
-thread_local! {
-    static SCRATCH: RefCell<Option<(Config, KinematicsData)>> = const { RefCell::new(None) };
-    static TORQUES: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+/// One worker's scratch for free-cell tests (Pinocchio's Data beside the immutable Model): the
+/// configuration at the cell, its forward kinematics and its required torques. A test sets what
+/// it needs and allocates nothing; each worker thread makes one per batch of cells.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// The configuration at the cell.
+    pub cfg: Config,
+    /// Its forward kinematics.
+    pub data: KinematicsData,
+    /// Its required torques (N m), one per DOF.
+    pub tau: Vec<f64>,
 }
 
-/// Runs `f` with this thread's scratch configuration and kinematics workspace for `figure`
-/// (made on first use, from `like`; reused after, so the free-cell tests allocate nothing).
-/// The configuration holds whatever the last test left: `f` sets what it needs.
-pub fn with_scratch<R>(
-    figure: &Figure,
-    like: &Config,
-    f: impl FnOnce(&mut Config, &mut KinematicsData) -> R,
-) -> R {
-    SCRATCH.with(|cell| {
-        let mut slot = cell.borrow_mut();
-        let fits = matches!(&*slot, Some((c, d))
-            if c.q.len() == like.q.len() && d.world_from_link.len() == figure.links().len());
-        if !fits {
-            *slot = Some((like.clone(), KinematicsData::new(figure)));
+impl Workspace {
+    /// A workspace for `figure`, its configuration set to `like`.
+    pub fn new(figure: &Figure, like: &Config) -> Workspace {
+        Workspace {
+            cfg: like.clone(),
+            data: KinematicsData::new(figure),
+            tau: vec![0.0; figure.dof_count()],
         }
-        match slot.as_mut() {
-            Some((c, d)) => f(c, d),
-            None => f(&mut like.clone(), &mut KinematicsData::new(figure)),
+    }
+
+    /// Sets the forward kinematics to the workspace's configuration.
+    pub fn update_kinematics(&mut self, figure: &Figure) {
+        crate::kinematics::forward_kinematics(
+            figure,
+            &self.cfg.root.transform(),
+            &self.cfg.q,
+            &mut self.data,
+        );
+    }
+}
+
+/// The clearance margin a stage plans with: `requested`, halved until the start and goal
+/// themselves keep it (`keeps(margin)`), and 0 once it falls under 0.1 mm. The same rule for
+/// every stage (groups and the planar path); the statistics report the margin used.
+pub fn usable_margin(requested: f64, mut keeps: impl FnMut(f64) -> bool) -> f64 {
+    let mut margin = requested;
+    while margin > 1e-4 && !keeps(margin) {
+        margin *= 0.5;
+    }
+    if margin <= 1e-4 {
+        0.0
+    } else {
+        margin
+    }
+}
+
+/// Path validation between lattice nodes (every stage's rule): walks the dense points of a found
+/// path, and between consecutive ones checks as many evenly spaced points as
+/// [`VALIDATION_STEP`] needs (summed joint and heading change, root travel); `config_at` gives
+/// the configuration at a point, `blocked` says whether a point is not free (at half the margin:
+/// see [`VALIDATION_STEP`]). Returns the first blocked point, or `None` when the path is free.
+pub fn first_blocked(
+    dense: &[Vec<f64>],
+    config_at: &mut dyn FnMut(&[f64]) -> Config,
+    blocked: &mut dyn FnMut(&[f64]) -> bool,
+) -> Option<Vec<f64>> {
+    let mut prev: Option<(&Vec<f64>, Config)> = None;
+    for p in dense {
+        let c = config_at(p);
+        if let Some((pp, pc)) = &prev {
+            let n = VALIDATION_STEP.steps(pc, &c).ceil().max(1.0) as usize;
+            for j in 1..n {
+                let s = j as f64 / n as f64;
+                let m: Vec<f64> = pp.iter().zip(p).map(|(a, b)| a + s * (b - a)).collect();
+                if blocked(&m) {
+                    return Some(m);
+                }
+            }
         }
-    })
+        if blocked(p) {
+            return Some(p.clone());
+        }
+        prev = Some((p, c));
+    }
+    None
+}
+
+impl<'a> Stage<'a> {
+    /// A stage that moves `moved`, checked against the scene and (with `self_collision`)
+    /// against each other and against `known`; no look-ahead and no strength rule (set those
+    /// fields after).
+    pub fn new(
+        figure: &'a Figure,
+        world: &'a CollisionWorld,
+        moved: Vec<LinkId>,
+        known: Vec<LinkId>,
+        self_collision: bool,
+    ) -> Stage<'a> {
+        let checked: Vec<LinkId> = moved.iter().chain(&known).copied().collect();
+        let held = world
+            .held()
+            .iter()
+            .filter(|h| checked.contains(&h.link))
+            .map(|h| (h.clone(), moved.contains(&h.link)))
+            .collect();
+        Stage {
+            figure,
+            world,
+            moved,
+            known,
+            checked,
+            held,
+            self_collision,
+            lookahead: Vec::new(),
+            lookahead_weight: 0.0,
+            lookahead_strict: Vec::new(),
+            checks: AtomicU64::new(0),
+            strength: None,
+        }
+    }
 }
 
 impl Stage<'_> {
     /// Exact collision queries issued so far.
     pub fn checks(&self) -> u64 {
         self.checks.load(Ordering::Relaxed)
-    }
-
-    fn held(&self) -> Vec<&Held> {
-        self.world
-            .held()
-            .iter()
-            .filter(|h| self.moved.contains(&h.link) || self.known.contains(&h.link))
-            .collect()
     }
 
     /// The look-ahead cost rate of the posture in `data`: `lookahead_weight` when a look-ahead
@@ -221,18 +294,19 @@ impl Stage<'_> {
             .filter(|h| links.contains(&h.link))
             .any(|h| {
                 *n += 1;
-                self.world.held_hits(h, data, true, &[], &[], 0.0)
+                self.world
+                    .held_hits(h, data, true, &[], std::iter::empty(), 0.0)
             })
     }
 
-    /// Whether the posture `q`, `data` is free, strength included: with enforcement on, no
-    /// checked DOF may be over its capacity (the rejecting DOF is counted).
-    pub fn free_with_strength(&self, q: &[f64], data: &KinematicsData, margin: f64) -> bool {
-        if !self.free(data, margin) {
+    /// Whether the posture in `ws` (its kinematics up to date) is free, strength included: with
+    /// enforcement on, no checked DOF may be over its capacity (the rejecting DOF is counted).
+    pub fn free_with_strength(&self, ws: &mut Workspace, margin: f64) -> bool {
+        if !self.free(&ws.data, margin) {
             return false;
         }
         match &self.strength {
-            Some(st) if st.settings.enforce => match st.over_capacity(self.figure, q, data) {
+            Some(st) if st.weights.enforce => match st.over_capacity(self.figure, ws) {
                 Some((d, _, _)) => {
                     st.rejected[d.index()].fetch_add(1, Ordering::Relaxed);
                     false
@@ -269,7 +343,7 @@ impl Stage<'_> {
             for (i, &a) in self.moved.iter().enumerate() {
                 let pa = &data.world_from_link[a.index()];
                 for &b in self.moved[i + 1..].iter().chain(&self.known) {
-                    if self.figure.is_allowed_pair(a, b) {
+                    if self.world.allowed().allows(a, b) {
                         continue;
                     }
                     *n += 1;
@@ -282,18 +356,18 @@ impl Stage<'_> {
                 }
             }
         }
-        let held = self.held();
-        let links: Vec<LinkId> = self.moved.iter().chain(&self.known).copied().collect();
-        for h in &held {
+        for (h, moved) in &self.held {
             *n += 1;
-            let hit = if self.moved.contains(&h.link) {
+            let hit = if *moved {
                 // Moved with this stage: against the scene, the links, the other held objects.
-                self.world.held_hits(h, data, true, &links, &held, margin)
+                let others = self.held.iter().map(|(o, _)| o);
+                self.world
+                    .held_hits(h, data, true, &self.checked, others, margin)
             } else {
                 // On a known link: against the moved links only; its way through the scene was
                 // settled when its holder was planned.
                 self.world
-                    .held_hits(h, data, false, &self.moved, &[], margin)
+                    .held_hits(h, data, false, &self.moved, std::iter::empty(), margin)
             };
             if hit {
                 return false;

@@ -100,6 +100,8 @@ pub struct StrengthModel {
     pub positive: Vec<Option<Curve>>,
     /// Capacity for negative torque (extension, adduction, ...).
     pub negative: Vec<Option<Curve>>,
+    /// The population percentile the capacities stand for (`None`: not from a population).
+    pub percentile: Option<f64>,
 }
 
 /// Anderson et al. (2007) Table 3, young adults: `(c1 mean, c1 SD, c2, c3)` by joint and
@@ -237,6 +239,7 @@ impl StrengthModel {
         StrengthModel {
             positive: vec![None; figure.dof_count()],
             negative: vec![None; figure.dof_count()],
+            percentile: None,
         }
     }
 
@@ -250,6 +253,7 @@ impl StrengthModel {
         percentile: f64,
     ) -> StrengthModel {
         let mut m = StrengthModel::none(figure);
+        m.percentile = Some(percentile);
         let z = normal_quantile(percentile / 100.0);
         let mgh = mass_kg * GRAVITY_M_S2 * stature_m;
         let female = matches!(sex, Sex::Female);

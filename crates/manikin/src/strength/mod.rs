@@ -22,8 +22,7 @@ use crate::kinematics::KinematicsData;
 use crate::model::Figure;
 use crate::scene::Scene;
 
-/// Standard gravity (m/s^2).
-pub const GRAVITY_M_S2: f64 = 9.80665;
+pub use crate::defaults::GRAVITY_M_S2;
 
 /// A force on a link, fixed in the world: a held object's weight, or a push at a hand.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,0 +1,211 @@
+//! What planning returns: the status ("no path" is a status with its reason, not an error), the
+//! played-back [`Motion`], statistics, and the [`Progress`] a display polls.
+//!
+//! Entry points: [`PlanResult`], [`PlanStatus`], [`Motion`], [`PlanStats`], [`StageStats`],
+//! [`Progress`].
+
+use serde::Serialize;
+
+use super::chain::Chain;
+use super::search::SearchFailure;
+use crate::cspace::Config;
+
+/// What the planner is doing, for a progress display polled from another thread.
+#[derive(Debug, Default)]
+pub struct Progress {
+    stages: std::sync::Mutex<Vec<ProgressEntry>>,
+}
+
+/// One stage in [`Progress`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgressEntry {
+    /// Group name, or `planar`, or `playback`.
+    pub name: String,
+    /// Which try of its branch.
+    pub attempt: usize,
+    /// Whether it is finished.
+    pub done: bool,
+    /// Whether it found no path.
+    pub failed: bool,
+    /// Cells evaluated (when done).
+    pub cells: u64,
+}
+
+impl Motion {
+    /// The largest utilization of the motion: `(value, frame, DOF index)`.
+    pub fn peak_utilization(&self) -> Option<(f64, usize, usize)> {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (k, row) in self.utilization.iter().enumerate() {
+            for (d, u) in row.iter().enumerate() {
+                if let Some(u) = u {
+                    if best.is_none_or(|b| *u > b.0) {
+                        best = Some((*u, k, d));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The frames where some DOF's utilization is over 1.
+    pub fn frames_over_capacity(&self) -> Vec<usize> {
+        self.utilization
+            .iter()
+            .enumerate()
+            .filter(|(_, row)| row.iter().any(|u| u.is_some_and(|u| u > 1.0)))
+            .map(|(k, _)| k)
+            .collect()
+    }
+}
+
+impl Progress {
+    /// A copy of the stages so far.
+    pub fn snapshot(&self) -> Vec<ProgressEntry> {
+        self.stages.lock().map(|s| s.clone()).unwrap_or_default()
+    }
+
+    pub(crate) fn start(&self, name: &str, attempt: usize) {
+        if let Ok(mut s) = self.stages.lock() {
+            s.push(ProgressEntry {
+                name: name.to_string(),
+                attempt,
+                done: false,
+                failed: false,
+                cells: 0,
+            });
+        }
+    }
+
+    pub(crate) fn finish(&self, failed: bool, cells: u64) {
+        if let Ok(mut s) = self.stages.lock() {
+            if let Some(e) = s.last_mut() {
+                e.done = true;
+                e.failed = failed;
+                e.cells = cells;
+            }
+        }
+    }
+}
+
+/// How planning ended.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// A motion was found.
+    Solved,
+    /// No motion was found.
+    NoPath {
+        /// The group (or `planar`) that failed.
+        group: String,
+        /// Why.
+        reason: SearchFailure,
+        /// Fraction of the evaluated nodes of its space that were free.
+        free_fraction: f64,
+        /// A sentence for the user.
+        message: String,
+    },
+    /// Strength enforcement left no path: the named DOF cannot hold the load.
+    StrengthInfeasible {
+        /// The group that found no path (or `start`, `goal`).
+        group: String,
+        /// The DOF over its capacity.
+        dof: String,
+        /// Its required torque there (N m).
+        required_nm: f64,
+        /// Its capacity there (N m).
+        capacity_nm: f64,
+        /// The loads (held objects, forces).
+        load: String,
+        /// A sentence for the user.
+        message: String,
+    },
+}
+
+/// Statistics of one planned stage.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct StageStats {
+    /// Group name (`arm_l.2`), or `planar`.
+    pub name: String,
+    /// Its DOFs (the planar stage: 3).
+    pub dofs: usize,
+    /// Nodes of its lattice.
+    pub lattice_nodes: u64,
+    /// Nodes evaluated (free or not).
+    pub cells_evaluated: u64,
+    /// Of those, free.
+    pub cells_free: u64,
+    /// Regions built.
+    pub regions: u64,
+    /// A* expansions.
+    pub expansions: u64,
+    /// Exact collision queries.
+    pub collision_checks: u64,
+    /// The clearance margin used (m).
+    pub margin_m: f64,
+    /// Wall time (s); not serialized, so that outputs are the same from run to run.
+    #[serde(skip)]
+    pub time_s: f64,
+    /// Which try of its branch this was (0: the first; see `control::LOOKAHEAD_LADDER`).
+    pub attempt: usize,
+    /// The look-ahead weight of that try.
+    pub lookahead_weight: f64,
+    /// Whether it found no path (its branch was then tried again, or planning ended).
+    pub failed: bool,
+}
+
+/// Statistics of a plan.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct PlanStats {
+    /// The planar stage, if the root moves.
+    pub planar: Option<StageStats>,
+    /// Each group, in planning order.
+    pub groups: Vec<StageStats>,
+    /// DOFs that move (root planar DOFs included when the root moves).
+    pub dofs_moved: usize,
+    /// Cells evaluated in all.
+    pub cells_evaluated: u64,
+    /// Exact collision queries in all (planning and verification).
+    pub collision_checks: u64,
+    /// Time of the computation phase (s); not serialized.
+    #[serde(skip)]
+    pub compute_time_s: f64,
+    /// Time of the playback phase, verification included (s); not serialized.
+    #[serde(skip)]
+    pub playback_time_s: f64,
+}
+
+/// A played-back motion.
+#[derive(Clone, Debug)]
+pub struct Motion {
+    /// Mean seconds between frames.
+    pub frame_time_s: f64,
+    /// Time of each frame (s), from 0, increasing: the figure moves at an even pace.
+    pub times_s: Vec<f64>,
+    /// The frames.
+    pub frames: Vec<Config>,
+    /// Per frame: the smallest clearance of any link or held object to what it may not touch (m).
+    pub clearance_m: Vec<f64>,
+    /// Per frame, per DOF: the static torque the posture requires (N m; `strength`).
+    pub torque_nm: Vec<Vec<f64>>,
+    /// Per frame, per DOF: required torque over capacity (`None` where the DOF has no data).
+    pub utilization: Vec<Vec<Option<f64>>>,
+    /// Whether every frame, and three points between each pair of frames, were found free of
+    /// collision by the exact check.
+    pub verified: bool,
+    /// When not verified: where the first contact was found (the frame position, fractional
+    /// between frames) and what touched what.
+    pub first_contact: Option<(f64, String)>,
+}
+
+/// What [`plan`] returns.
+#[derive(Clone, Debug)]
+pub struct PlanResult {
+    /// How it ended.
+    pub status: PlanStatus,
+    /// The motion, when solved.
+    pub motion: Option<Motion>,
+    /// The chain of tables, when solved.
+    pub chain: Option<Chain>,
+    /// Statistics.
+    pub stats: PlanStats,
+}

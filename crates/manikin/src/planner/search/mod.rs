@@ -1,0 +1,528 @@
+//! The search the Basic algorithm runs (report section 4; DESIGN 6): A* over a lattice of one
+//! Cspace group's space, through Lozano-Perez regions or node by node.
+//!
+//! Entry points: [`Axis`], [`search`], [`Mode`], [`SearchFailure`], [`densify`]. Modules:
+//! `lattice` (nodes, their cached free test), `regions` (the region graph and its A*),
+//! `grid` (A* over nodes).
+//!
+//! The space is a lattice of nodes, `nodes` evenly spaced values per [`Axis`] (t first, then the
+//! group's DOFs; for the Planar algorithm heading, x, y). Whether a node is free is asked of the
+//! caller's test, lazily, once per node, and cached.
+//!
+//! * [`Mode::Regions`]: in each slice that fixes every axis but the last, a maximal run of free
+//!   nodes along the last axis is one region; regions of slices one step apart along one axis are
+//!   adjacent when their runs overlap. A* runs over this graph with the straight-line distance to
+//!   the goal as heuristic (admissible: every path is at least that long). A path crosses each
+//!   region through its kernel, the middle of its run, and passes from one region to the next at
+//!   the middle of their runs' overlap: it keeps away from obstacles and leaves room for the next
+//!   group (report Fig. 6). Slices are built only when the search reaches them.
+//! * [`Mode::Grid`]: A* over the nodes themselves, each joined to its 2k axis neighbours (report
+//!   section 11.3).
+//!
+//! Distances are Euclidean in axis values scaled by each axis's weight; periodic axes (heading)
+//! wrap (the metric of [`crate::cspace`]).
+//!
+//! Parallelism (rayon): when A* expands a region, the slices next to it that are not built yet
+//! are evaluated together, their nodes spread over the worker threads. The set of nodes
+//! evaluated is the one the sequential search would evaluate, and results are gathered in node
+//! order, so nothing depends on the thread count; only the time budget depends on timing.
+
+mod grid;
+mod lattice;
+mod regions;
+
+use std::cmp::Ordering;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::cspace::AxisKind;
+use lattice::Lattice;
+
+/// One axis of the lattice.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Axis {
+    /// Value of the first node.
+    pub lower: f64,
+    /// Value of the last node (for a periodic axis, the value one step past it equals `lower`).
+    pub upper: f64,
+    /// Number of nodes (at least 1).
+    pub nodes: usize,
+    /// What it measures (a periodic heading wraps around).
+    pub kind: AxisKind,
+    /// Weight of a unit step along the axis in path length.
+    pub weight: f64,
+}
+
+impl Axis {
+    /// An axis of `kind` over `[lower, upper]` with nodes at most `step` apart.
+    pub fn spanning(kind: AxisKind, lower: f64, upper: f64, step: f64, weight: f64) -> Axis {
+        let n = if upper > lower {
+            ((upper - lower) / step).ceil() as usize + 1
+        } else {
+            1
+        };
+        Axis {
+            lower,
+            upper,
+            nodes: n.max(1),
+            kind,
+            weight,
+        }
+    }
+
+    /// An axis of `kind` over `[lower, upper]` with nodes at most `step` apart placed so that both `a`
+    /// and `b` (the start and goal values, inside the range) are nodes: the start and goal of a
+    /// search are then exactly on the lattice (see the body for nearly equal `a` and `b`).
+    pub fn through(
+        kind: AxisKind,
+        lower: f64,
+        upper: f64,
+        a: f64,
+        b: f64,
+        step: f64,
+        weight: f64,
+    ) -> Axis {
+        // Node spacing: the largest at most `step` that puts both `a` and `b` on nodes, unless
+        // that would be under half of `step` (start and goal nearly equal): then `step`, with
+        // only `a` on a node (the search joins the goal to its nearest node).
+        let span = (b - a).abs();
+        let h = if span >= 0.5 * step {
+            span / (span / step).ceil()
+        } else {
+            step
+        };
+        let first = a - ((a - lower) / h + 1e-9).floor() * h;
+        let n = ((upper - first) / h + 1e-9).floor() as usize + 1;
+        Axis {
+            lower: first,
+            upper: first + h * (n - 1) as f64,
+            nodes: n.max(1),
+            kind,
+            weight,
+        }
+    }
+
+    /// A full turn of heading in `n` nodes, starting at `lower`.
+    pub fn turn(lower: f64, n: usize, weight: f64) -> Axis {
+        Axis {
+            lower,
+            upper: lower + std::f64::consts::TAU * (n.saturating_sub(1)) as f64 / n.max(1) as f64,
+            nodes: n.max(1),
+            kind: AxisKind::Heading,
+            weight,
+        }
+    }
+
+    /// Whether the axis wraps around.
+    pub fn periodic(&self) -> bool {
+        self.kind.periodic()
+    }
+
+    fn step(&self) -> f64 {
+        if self.periodic() {
+            std::f64::consts::TAU / self.nodes as f64
+        } else if self.nodes > 1 {
+            (self.upper - self.lower) / (self.nodes - 1) as f64
+        } else {
+            0.0
+        }
+    }
+
+    /// The value of node `i`.
+    pub fn value(&self, i: usize) -> f64 {
+        self.lower + self.step() * i as f64
+    }
+
+    /// The node nearest `x`.
+    pub fn nearest(&self, x: f64) -> usize {
+        let s = self.step();
+        if s == 0.0 {
+            return 0;
+        }
+        if self.periodic() {
+            let k = ((x - self.lower) / s).round() as i64;
+            return k.rem_euclid(self.nodes as i64) as usize;
+        }
+        (((x - self.lower) / s).round().max(0.0) as usize).min(self.nodes - 1)
+    }
+
+    fn diff(&self, a: f64, b: f64) -> f64 {
+        self.kind.diff(a, b)
+    }
+}
+
+/// How the lattice is searched.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
+pub enum Mode {
+    /// A* over regions.
+    Regions,
+    /// A* over nodes.
+    Grid,
+}
+
+/// What the search did.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SearchStats {
+    /// Nodes whose freedom was evaluated.
+    pub nodes_evaluated: u64,
+    /// Of those, free.
+    pub nodes_free: u64,
+    /// Regions built.
+    pub regions: u64,
+    /// A* expansions.
+    pub expansions: u64,
+    /// Nodes in the whole lattice.
+    pub lattice_nodes: u64,
+}
+
+/// Why no path was found.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub enum SearchFailure {
+    /// The start node is not free.
+    StartBlocked,
+    /// The goal node is not free.
+    GoalBlocked,
+    /// The free space reached from the start does not contain the goal.
+    Disconnected,
+    /// The time budget ran out.
+    OutOfTime,
+    /// The lattice has more nodes than allowed.
+    TooLarge {
+        /// Nodes asked for.
+        requested: u64,
+        /// The cap.
+        cap: u64,
+    },
+}
+
+/// Limits of one search.
+#[derive(Copy, Clone, Debug)]
+pub struct Limits {
+    /// Stop when this instant is passed.
+    pub deadline: Option<Instant>,
+    /// Refuse lattices larger than this.
+    pub max_nodes: u64,
+}
+
+/// An entry of A*'s open list: estimated total cost, cost so far, node or region id.
+#[derive(Copy, Clone, PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    id: usize,
+}
+impl Eq for Open {}
+impl Ord for Open {
+    fn cmp(&self, o: &Self) -> Ordering {
+        // min-heap on f, ties broken by larger g, then by id, so the order is total and fixed
+        o.f.total_cmp(&self.f)
+            .then(self.g.total_cmp(&o.g))
+            .then(o.id.cmp(&self.id))
+    }
+}
+impl PartialOrd for Open {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+
+/// The caller's validation of a found path: the first blocked point between its waypoints.
+pub type Repair<'a> = dyn FnMut(&[Vec<f64>]) -> Option<Vec<f64>> + 'a;
+
+/// The free-node test: whether the point at these axis values is free, using a worker's
+/// scratch `W`. Called from several threads at once, each with its own scratch.
+pub type FreeTest<'a, W> = dyn Fn(&mut W, &[f64]) -> bool + Sync + 'a;
+
+/// Makes one worker's scratch for the [`FreeTest`].
+pub type MakeWorkspace<'a, W> = dyn Fn() -> W + Sync + 'a;
+
+/// A cost rate at a point: a path segment of length `l` ending at point `p` costs
+/// `l * (1 + rate(p))`. Rates are at least 0, so the straight-line heuristic stays admissible.
+pub type Rate<'a> = dyn FnMut(&[f64]) -> f64 + 'a;
+
+/// Searches the lattice of `axes` from `start` to `goal` (axis values; they need not lie on
+/// nodes). `free` says whether the point at given axis values is free, with a scratch made by
+/// `workspace` (one for the search's own thread, one per batch for each worker); `rate` adds cost (see
+/// [`Rate`]: evaluated at region kernels, or at nodes in grid mode). Returns waypoints from
+/// `start` to `goal`, or why there is none. `repair` is called with the waypoints; it returns
+/// the axis values of a point found blocked between waypoints (the search then blocks the node
+/// nearest it and searches again), or `None` to accept the path.
+#[allow(clippy::too_many_arguments)]
+pub fn search<W: Send>(
+    axes: &[Axis],
+    start: &[f64],
+    goal: &[f64],
+    mode: Mode,
+    free: &FreeTest<W>,
+    workspace: &MakeWorkspace<W>,
+    rate: &mut Rate,
+    repair: &mut Repair,
+    limits: Limits,
+) -> (Result<Vec<Vec<f64>>, SearchFailure>, SearchStats) {
+    let mut lat = Lattice::new(axes, free, workspace, limits);
+    if lat.total > limits.max_nodes {
+        let r = Err(SearchFailure::TooLarge {
+            requested: lat.total,
+            cap: limits.max_nodes,
+        });
+        return (r, lat.stats);
+    }
+    let s: Vec<usize> = axes.iter().zip(start).map(|(a, x)| a.nearest(*x)).collect();
+    let g: Vec<usize> = axes.iter().zip(goal).map(|(a, x)| a.nearest(*x)).collect();
+    const MAX_REPAIRS: usize = 64;
+    for _ in 0..MAX_REPAIRS {
+        if !lat.is_free(&s) {
+            return (Err(SearchFailure::StartBlocked), lat.stats);
+        }
+        if !lat.is_free(&g) {
+            return (Err(SearchFailure::GoalBlocked), lat.stats);
+        }
+        let found = match mode {
+            Mode::Regions => regions::astar(&mut lat, &s, &g, start, goal, rate),
+            Mode::Grid => grid::astar(&mut lat, &s, &g, start, goal, rate),
+        };
+        if lat.out_of_time {
+            return (Err(SearchFailure::OutOfTime), lat.stats);
+        }
+        let Some(path) = found else {
+            return (Err(SearchFailure::Disconnected), lat.stats);
+        };
+        match repair(&path) {
+            None => return (Ok(path), lat.stats),
+            Some(bad) => {
+                let c: Vec<usize> = axes.iter().zip(&bad).map(|(a, x)| a.nearest(*x)).collect();
+                if c == s || c == g {
+                    // The blocked point is next to the start or goal itself: nothing to route around.
+                    let why = if c == s {
+                        SearchFailure::StartBlocked
+                    } else {
+                        SearchFailure::GoalBlocked
+                    };
+                    return (Err(why), lat.stats);
+                }
+                lat.block(&c);
+            }
+        }
+    }
+    (Err(SearchFailure::Disconnected), lat.stats)
+}
+
+/// The waypoints with points inserted so that consecutive points differ by at most `max_step[k]`
+/// along each axis `k`. Periodic axes go the short way round, and their values come out
+/// continuous along the path (no jump at the wrap point: the last point may differ from the last
+/// waypoint by whole turns), so that any later measure of the path sees its true length.
+pub fn densify(axes: &[Axis], waypoints: &[Vec<f64>], max_step: &[f64]) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    let Some(first) = waypoints.first() else {
+        return out;
+    };
+    let mut a = first.clone();
+    for b in &waypoints[1..] {
+        let d: Vec<f64> = axes
+            .iter()
+            .zip(a.iter().zip(b))
+            .map(|(ax, (x, y))| ax.diff(*x, *y))
+            .collect();
+        let n = d
+            .iter()
+            .zip(max_step)
+            .map(|(x, m)| (x.abs() / m.max(1e-12)).ceil() as usize)
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        for i in 0..n {
+            let s = i as f64 / n as f64;
+            out.push(a.iter().zip(&d).map(|(x, dx)| x + s * dx).collect());
+        }
+        a = a.iter().zip(&d).map(|(x, dx)| x + dx).collect();
+    }
+    out.push(a);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unlimited() -> Limits {
+        Limits {
+            deadline: None,
+            max_nodes: u64::MAX,
+        }
+    }
+
+    /// A 2-D maze: a wall at x = 0.5 with a gap only near y = 0.9.
+    fn wall(p: &[f64]) -> bool {
+        !((p[0] - 0.5).abs() < 0.06 && p[1] < 0.8)
+    }
+
+    #[test]
+    fn both_modes_go_round_a_wall() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
+        ];
+        for mode in [Mode::Regions, Mode::Grid] {
+            let (r, stats) = search(
+                &axes,
+                &[0.1, 0.1],
+                &[0.9, 0.1],
+                mode,
+                &|_: &mut (), p| wall(p),
+                &|| (),
+                &mut |_| 0.0,
+                &mut |_| None,
+                unlimited(),
+            );
+            let path = r.expect("a path exists");
+            let dense = densify(&axes, &path, &[0.01, 0.01]);
+            assert!(
+                dense.iter().all(|p| wall(p)),
+                "{mode:?}: path crosses the wall"
+            );
+            assert!(
+                dense.iter().any(|p| p[1] >= 0.8 - 1e-9),
+                "{mode:?}: the path must use the gap"
+            );
+            assert_eq!(path.first().expect("start"), &vec![0.1, 0.1]);
+            assert_eq!(path.last().expect("goal"), &vec![0.9, 0.1]);
+            assert!(stats.nodes_evaluated < stats.lattice_nodes * 2);
+        }
+    }
+
+    /// Report Fig. 4: a space (t, q) in which the goal can only be reached by going back in t.
+    /// Wall A (q in 0.2..0.3) is open only for t > 0.8; wall B (q in 0.6..0.7) only for t < 0.3.
+    fn fig4(p: &[f64]) -> bool {
+        let (t, q) = (p[0], p[1]);
+        let wall_a = (0.2..=0.3).contains(&q) && t < 0.8;
+        let wall_b = (0.6..=0.7).contains(&q) && t > 0.3;
+        !(wall_a || wall_b)
+    }
+
+    #[test]
+    fn the_path_goes_back_in_t_when_it_must_report_fig_4() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.025, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.025, 1.0),
+        ];
+        for mode in [Mode::Regions, Mode::Grid] {
+            let (r, _) = search(
+                &axes,
+                &[0.0, 0.0],
+                &[1.0, 1.0],
+                mode,
+                &|_: &mut (), p| fig4(p),
+                &|| (),
+                &mut |_| 0.0,
+                &mut |_| None,
+                unlimited(),
+            );
+            let path = r.expect("a path exists, through t > 0.8 then back to t < 0.3");
+            let dense = densify(&axes, &path, &[0.005, 0.005]);
+            assert!(
+                dense.iter().all(|p| fig4(p)),
+                "{mode:?}: the path crosses a wall"
+            );
+            // it crosses wall A high in t, then wall B low in t: t goes back by at least 0.5
+            let cross_a = dense.iter().position(|p| p[1] > 0.3).expect("past A");
+            let cross_b = dense.iter().position(|p| p[1] > 0.7).expect("past B");
+            let (ta, tb) = (dense[cross_a][0], dense[cross_b][0]);
+            assert!(ta >= 0.8 - 1e-9 && tb <= 0.3 + 1e-9, "{mode:?}: {ta} {tb}");
+            let back = dense
+                .windows(2)
+                .map(|w| (w[0][0] - w[1][0]).max(0.0))
+                .sum::<f64>();
+            assert!(back > 0.5, "{mode:?}: t went back by only {back}");
+        }
+    }
+
+    #[test]
+    fn disconnected_space_is_reported() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
+        ];
+        let blocked = |p: &[f64]| (p[0] - 0.5).abs() > 0.06;
+        let (r, _) = search(
+            &axes,
+            &[0.1, 0.1],
+            &[0.9, 0.1],
+            Mode::Regions,
+            &|_: &mut (), p| blocked(p),
+            &|| (),
+            &mut |_| 0.0,
+            &mut |_| None,
+            unlimited(),
+        );
+        assert_eq!(r, Err(SearchFailure::Disconnected));
+        let (r, _) = search(
+            &axes,
+            &[0.5, 0.1],
+            &[0.9, 0.1],
+            Mode::Grid,
+            &|_: &mut (), p| blocked(p),
+            &|| (),
+            &mut |_| 0.0,
+            &mut |_| None,
+            unlimited(),
+        );
+        assert_eq!(r, Err(SearchFailure::StartBlocked));
+    }
+
+    #[test]
+    fn periodic_axes_wrap() {
+        let axes = vec![
+            Axis::turn(0.0, 36, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.1, 1.0),
+        ];
+        // Block headings between 0.5 and 5.5 rad: from 0.2 to 6.0 the short way is through 0.
+        let free = |p: &[f64]| !(p[0] > 0.5 && p[0] < 5.5);
+        let (r, _) = search(
+            &axes,
+            &[0.2, 0.5],
+            &[6.0, 0.5],
+            Mode::Regions,
+            &|_: &mut (), p| free(p),
+            &|| (),
+            &mut |_| 0.0,
+            &mut |_| None,
+            unlimited(),
+        );
+        let path = r.expect("path through the wrap");
+        let dense = densify(&axes, &path, &[0.05, 0.05]);
+        assert!(dense
+            .iter()
+            .all(|p| free(&[p[0].rem_euclid(std::f64::consts::TAU), p[1]])));
+    }
+
+    #[test]
+    fn oversized_lattices_are_refused_with_both_numbers() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 1e-4, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 1e-4, 1.0),
+        ];
+        let limits = Limits {
+            deadline: None,
+            max_nodes: 1000,
+        };
+        let (r, _) = search(
+            &axes,
+            &[0.0, 0.0],
+            &[1.0, 1.0],
+            Mode::Grid,
+            &|_: &mut (), _| true,
+            &|| (),
+            &mut |_| 0.0,
+            &mut |_| None,
+            limits,
+        );
+        assert_eq!(
+            r,
+            Err(SearchFailure::TooLarge {
+                requested: 10001 * 10001,
+                cap: 1000
+            })
+        );
+    }
+}

@@ -1,0 +1,152 @@
+//! The start and the goal: named postures, angles by DOF name, root poses, held objects, and
+//! link targets solved by inverse kinematics to a posture free of collision where one is found.
+//!
+//! Entry points (for the task module): [`end_of`], [`solve_targets`], [`EndIk`].
+
+use super::spec::EndSpec;
+use super::validate::Ctx;
+use super::TaskError;
+use crate::collision::CollisionWorld;
+use crate::cspace::Config;
+use crate::geometry::{quat_from_rpy, Transform, Vec3};
+use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
+use crate::kinematics::{forward_kinematics, KinematicsData};
+use crate::model::Figure;
+
+/// An end's inverse-kinematics problem and what the solver found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndIk {
+    /// The targets.
+    pub targets: Vec<IkTarget>,
+    /// The solution.
+    pub result: IkResult,
+}
+
+/// The configuration an end (`start` or `goal`) states, before its targets are solved.
+pub(super) fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, TaskError> {
+    let posture = e.posture.as_deref().unwrap_or("rest");
+    let mut q = fig
+        .posture(posture)
+        .ok_or_else(|| {
+            let names: Vec<&str> = fig.postures().iter().map(|p| p.name.as_str()).collect();
+            ctx.invalid(
+                &format!("{key}.posture"),
+                format!(
+                    "no posture is named `{posture}`; the figure has {}",
+                    names.join(", ")
+                ),
+            )
+        })?
+        .q
+        .clone();
+    for (name, deg) in &e.angles_deg {
+        let k = format!("{key}.angles_deg.{name}");
+        let d = fig.dof_by_name(name).ok_or_else(|| {
+            ctx.invalid(
+                &k,
+                format!(
+                    "no DOF is named `{name}`; `manikin check --json` lists the figure's DOF names"
+                ),
+            )
+        })?;
+        q[d.index()] = ctx.finite(&k, *deg)?.to_radians();
+    }
+    ctx.finite_all(&format!("{key}.root.position_m"), &e.root.position_m)?;
+    let heading = ctx.finite(&format!("{key}.root.heading_deg"), e.root.heading_deg)?;
+    Ok(Config {
+        root: fig.standing_root(
+            e.root.position_m[0],
+            e.root.position_m[1],
+            heading.to_radians(),
+        ),
+        q,
+    })
+}
+
+/// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
+/// free of collision in `world`; the configuration takes the solution (or the best attempt).
+pub(super) fn solve_targets(
+    ctx: &Ctx,
+    key: &str,
+    end: &EndSpec,
+    figure: &Figure,
+    world: &CollisionWorld,
+    config: &mut Config,
+    seed: u64,
+) -> Result<EndIk, TaskError> {
+    let mut targets = Vec::new();
+    for (i, t) in end.targets.iter().enumerate() {
+        let key = format!("{key}.targets[{i}]");
+        let link = ctx.link(figure, &format!("{key}.link"), &t.link)?;
+        ctx.finite_all(&format!("{key}.position_m"), &t.position_m)?;
+        let point = match t.point_m {
+            Some(p) => {
+                ctx.finite_all(&format!("{key}.point_m"), &p)?;
+                Vec3::from_array(p)
+            }
+            None => figure.link(link).tip_m,
+        };
+        let orientation = match t.orientation_deg {
+            Some(r) => {
+                ctx.finite_all(&format!("{key}.orientation_deg"), &r)?;
+                Some(quat_from_rpy(r.map(f64::to_radians)))
+            }
+            None => None,
+        };
+        targets.push(IkTarget {
+            link,
+            point_local: point,
+            position: Vec3::from_array(t.position_m),
+            orientation,
+        });
+    }
+    let root_t: Transform = config.root.transform();
+    let mut scratch = KinematicsData::new(figure);
+    let opts = IkOptions {
+        seed,
+        ..Default::default()
+    };
+    let result = ik::solve(figure, &root_t, &config.q, &targets, &opts, &mut |q| {
+        forward_kinematics(figure, &root_t, q, &mut scratch);
+        world.contacts(figure, &scratch, 0.0).is_empty()
+    });
+    config.q = result.q.clone();
+    Ok(EndIk { targets, result })
+}
+
+/// The `[[holds]]`: `(object, holding link)`, each object a holdable one, held once.
+pub(super) fn held_names(
+    ctx: &Ctx,
+    spec: &super::spec::TaskFile,
+    figure: &Figure,
+    scene: &crate::scene::Scene,
+) -> Result<Vec<(crate::ids::ObjectId, crate::ids::LinkId)>, TaskError> {
+    let mut held_names = Vec::new();
+    for (i, h) in spec.holds.iter().enumerate() {
+        let key = format!("holds[{i}]");
+        let link = ctx.link(figure, &format!("{key}.link"), &h.link)?;
+        let object = scene.object_by_name(&h.object).ok_or_else(|| {
+            ctx.invalid(
+                &format!("{key}.object"),
+                format!("no object is named `{}`", h.object),
+            )
+        })?;
+        if !scene.object(object).holdable {
+            return Err(ctx.invalid(
+                &format!("{key}.object"),
+                format!(
+                    "`{}` is an obstacle; only [[scene.objects]] can be held",
+                    h.object
+                ),
+            ));
+        }
+        if held_names.iter().any(|(o, _)| *o == object) {
+            return Err(ctx.invalid(
+                &format!("{key}.object"),
+                format!("`{}` is held twice", h.object),
+            ));
+        }
+        held_names.push((object, link));
+    }
+    Ok(held_names)
+}

@@ -1,0 +1,152 @@
+//! `[strength]`: the figure's capacities (by sex, body and percentile, and the task's own),
+//! the loads (held objects' weights and forces), the cost weights and enforcement, and the
+//! projection of each joint (report 11; DESIGN 9).
+//!
+//! Entry point (for the task module): [`strength_of`].
+
+use super::spec;
+use super::validate::Ctx;
+use super::TaskError;
+use crate::collision::Held;
+use crate::model::{BodyParameters, Figure};
+use crate::planner::{Projection, StrengthWeights};
+use crate::scene::Scene;
+use crate::strength::{Load, StrengthModel};
+
+/// What `[strength]` gives the problem (capacities, loads) and the settings (weights,
+/// enforcement, projection).
+pub(super) struct StrengthOf {
+    /// Capacities.
+    pub(super) model: StrengthModel,
+    /// Loads.
+    pub(super) loads: Vec<Load>,
+    /// Weights and enforcement.
+    pub(super) weights: StrengthWeights,
+    /// Projection per DOF.
+    pub(super) projection: Vec<Projection>,
+}
+
+/// Validates `[strength]`.
+pub(super) fn strength_of(
+    ctx: &Ctx,
+    spec: &spec::StrengthSpec,
+    figure: &Figure,
+    body: &BodyParameters,
+    scene: &Scene,
+    holds: &[Held],
+) -> Result<StrengthOf, TaskError> {
+    use crate::strength::Curve;
+    let percentile = ctx.finite("strength.percentile", spec.percentile)?;
+    if !(percentile > 0.0 && percentile < 100.0) {
+        return Err(ctx.invalid(
+            "strength.percentile",
+            format!("{percentile} is not a percentile; use a number between 0 and 100 (exclusive)"),
+        ));
+    }
+    let mut model =
+        StrengthModel::default_human(figure, body.sex, body.mass_kg, body.stature_m, percentile);
+    for (i, c) in spec.capacity.iter().enumerate() {
+        let key = format!("strength.capacity[{i}]");
+        let d = figure.dof_by_name(&c.dof).ok_or_else(|| {
+            ctx.invalid(
+                &format!("{key}.dof"),
+                format!("`{}` is not a DOF of the figure", c.dof),
+            )
+        })?;
+        let peak = ctx.positive(&format!("{key}.peak_nm"), c.peak_nm)?;
+        let c2 = ctx.non_negative(&format!("{key}.c2"), c.c2)?;
+        let c3 = ctx.finite(&format!("{key}.c3_deg"), c.c3_deg)?.to_radians();
+        let curve = Curve {
+            peak_nm: peak,
+            c2,
+            c3_rad: c3,
+            source: "the task file",
+        };
+        match c.direction.as_str() {
+            "positive" => model.set(d, true, curve),
+            "negative" => model.set(d, false, curve),
+            "both" => {
+                model.set(d, true, curve.clone());
+                model.set(d, false, curve);
+            }
+            other => {
+                return Err(ctx.invalid(
+                    &format!("{key}.direction"),
+                    format!(
+                        "`{other}` is not a direction; use \"positive\", \"negative\" or \"both\""
+                    ),
+                ))
+            }
+        }
+    }
+    let mut loads: Vec<Load> = crate::strength::held_loads(holds, scene);
+    for (i, f) in spec.forces.iter().enumerate() {
+        let key = format!("strength.forces[{i}]");
+        let link = figure.link_by_name(&f.link).ok_or_else(|| {
+            ctx.invalid(
+                &format!("{key}.link"),
+                format!("`{}` is not a link of the figure", f.link),
+            )
+        })?;
+        ctx.finite_all(&format!("{key}.force_n"), &f.force_n)?;
+        let point = match f.point_m {
+            Some(p) => {
+                ctx.finite_all(&format!("{key}.point_m"), &p)?;
+                crate::geometry::Vec3::new(p[0], p[1], p[2])
+            }
+            None => figure.link(link).tip_m,
+        };
+        loads.push(Load {
+            link,
+            point_m: point,
+            force_n: crate::geometry::Vec3::new(f.force_n[0], f.force_n[1], f.force_n[2]),
+        });
+    }
+    let kind = |key: &str, v: &str| match v {
+        "linear" => Ok(Projection::Linear),
+        "quadratic" => Ok(Projection::Quadratic),
+        other => Err(ctx.invalid(
+            key,
+            format!("`{other}` is not a projection; use \"linear\" or \"quadratic\""),
+        )),
+    };
+    let default = match spec.projection.get("default") {
+        Some(v) => kind("strength.projection.default", v)?,
+        None => Projection::Linear,
+    };
+    let mut projection = vec![default; figure.dof_count()];
+    for (joint, v) in &spec.projection {
+        if joint == "default" {
+            continue;
+        }
+        let key = format!("strength.projection.{joint}");
+        let k = kind(&key, v)?;
+        let j = figure
+            .joints()
+            .iter()
+            .find(|j| &j.name == joint)
+            .ok_or_else(|| ctx.invalid(&key, format!("`{joint}` is not a joint of the figure")))?;
+        for d in &j.dofs {
+            projection[d.index()] = k;
+        }
+    }
+    for (key, w) in [
+        ("strength.work_weight", spec.work_weight),
+        ("strength.comfort_weight", spec.comfort_weight),
+        ("strength.fatigue_weight", spec.fatigue_weight),
+    ] {
+        ctx.non_negative(key, w)?;
+    }
+    model.percentile = Some(percentile);
+    Ok(StrengthOf {
+        model,
+        loads,
+        weights: StrengthWeights {
+            enforce: spec.enforce,
+            work_weight: spec.work_weight,
+            comfort_weight: spec.comfort_weight,
+            fatigue_weight: spec.fatigue_weight,
+        },
+        projection,
+    })
+}
