@@ -10,17 +10,23 @@ this package is the front door: the ``manikin`` command, and a Pythonic API::
     poses = task.figure.forward_kinematics(task.start_q)   # (n_links, 4, 4)
     result = manikin.plan(task)                            # frames: result.q, result.root
     result.save("out/two-apertures")                       # motion.json, motion.glb
+
+or a problem built by hand (a figure, a scene, start and goal angles) and planned with
+settings: ``manikin.plan(manikin.Problem(fig, scene, start_q, goal_q), manikin.Settings())``.
 """
 
 from manikin._core import (
     AssetError,
     ManikinError,
     OutputDirError,
+    Scene,
+    Settings,
     TaskInvalidError,
     TaskParseError,
     __version__,
 )
 from manikin.planner import PlanResult, plan
+from manikin.problem import Problem
 from manikin.task import CheckReport, Figure, Task
 
 __all__ = [
@@ -30,6 +36,9 @@ __all__ = [
     "ManikinError",
     "OutputDirError",
     "PlanResult",
+    "Problem",
+    "Scene",
+    "Settings",
     "Task",
     "TaskInvalidError",
     "TaskParseError",

@@ -105,4 +105,55 @@ class PlanResult:
     def save(self, dir: str) -> tuple[list[str], list[str]]: ...
 
 def plan(task: Task, threads: int = 0, progress: PlanProgress | None = None) -> PlanResult: ...
+
+class Scene:
+    def __init__(self, floor_height_m: float | None = None) -> None: ...
+    def add_box(
+        self,
+        name: str,
+        size_m: tuple[float, float, float],
+        position_m: tuple[float, float, float],
+        rotation_deg: tuple[float, float, float] = ...,
+    ) -> None: ...
+    def add_sphere(self, name: str, radius_m: float, position_m: tuple[float, float, float]) -> None: ...
+    def add_cylinder(
+        self, name: str, radius_m: float, height_m: float, position_m: tuple[float, float, float]
+    ) -> None: ...
+    @property
+    def object_names(self) -> list[str]: ...
+
+class Settings:
+    def __init__(
+        self,
+        *,
+        search: str = ...,
+        resolution_deg: float | None = None,
+        t_steps: int | None = None,
+        clearance_m: float | None = None,
+        time_budget_s: float | None = None,
+        seed: int | None = None,
+        playback_frames: int | None = None,
+    ) -> None: ...
+    @property
+    def resolution_deg(self) -> float: ...
+
+class Problem:
+    def __init__(
+        self,
+        figure: Figure,
+        scene: Scene,
+        start_q: npt.NDArray[np.float64],
+        goal_q: npt.NDArray[np.float64],
+        start_root: tuple[float, float, float] | None = None,
+        goal_root: tuple[float, float, float] | None = None,
+        name: str = ...,
+    ) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def branches(self) -> list[str]: ...
+
+def plan_problem(
+    problem: Problem, settings: Settings, threads: int = 0, progress: PlanProgress | None = None
+) -> PlanResult: ...
 def check_output_dir(dir: str) -> None: ...

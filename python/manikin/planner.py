@@ -13,6 +13,7 @@ import numpy.typing as npt
 
 from manikin import _core
 from manikin.result import REPORT_FILES
+from manikin.problem import Problem
 from manikin.task import Task
 
 FloatArray = npt.NDArray[np.float64]
@@ -160,22 +161,37 @@ def check_output_dir(directory: str | Path) -> None:
 
 
 def plan(
-    task: Task,
+    task: Task | Problem,
+    settings: _core.Settings | None = None,
     threads: int = 0,
     on_progress: Callable[[list[ProgressStage]], None] | None = None,
     poll_s: float = 0.1,
 ) -> PlanResult:
-    """Plans ``task`` with ``threads`` workers (0: one per core).
+    """Plans a task (its own settings), or a :class:`manikin.Problem` built by hand with
+    ``settings`` (:class:`manikin.Settings`; the defaults when ``None``), with ``threads``
+    workers (0: one per core).
 
     ``on_progress`` is called every ``poll_s`` seconds, and once at the end, with the stages so
     far. The result does not depend on ``threads``.
     """
     progress = _core.PlanProgress()
     box: dict[str, Any] = {}
+    if isinstance(task, Task):
+        if settings is not None:
+            raise TypeError("a task plans with its own settings; pass settings with a Problem only")
+        inner_task = task._inner
+
+        def call() -> _core.PlanResult:
+            return _core.plan(inner_task, threads, progress)
+    else:
+        problem, chosen = task._inner, settings if settings is not None else _core.Settings()
+
+        def call() -> _core.PlanResult:
+            return _core.plan_problem(problem, chosen, threads, progress)
 
     def run() -> None:
         try:
-            box["result"] = _core.plan(task._inner, threads, progress)
+            box["result"] = call()
         except BaseException as e:  # re-raised in the caller's thread
             box["error"] = e
 

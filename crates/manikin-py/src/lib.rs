@@ -1,7 +1,8 @@
 //! Python bindings of the manikin core: the native module `manikin._core`.
 //!
 //! One file per core module: [`errors`] (exceptions), [`model`] (the figure), [`kinematics`],
-//! [`collision`], [`task`] (loading and checking a task), [`planner`] (planning, results). The Python package `manikin` wraps
+//! [`collision`], [`task`] (loading and checking a task), [`problem`] (problems and settings built
+//! by hand), [`planner`] (planning, results). The Python package `manikin` wraps
 //! these; algorithms live in the core crate only.
 
 mod collision;
@@ -9,6 +10,7 @@ mod errors;
 mod kinematics;
 mod model;
 mod planner;
+mod problem;
 mod task;
 
 use pyo3::prelude::*;
@@ -24,6 +26,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<planner::PlanResult>()?;
     m.add_class::<planner::PlanProgress>()?;
     m.add_function(wrap_pyfunction!(planner::plan, m)?)?;
+    m.add_class::<problem::Scene>()?;
+    m.add_class::<problem::Problem>()?;
+    m.add_class::<problem::Settings>()?;
+    m.add_function(wrap_pyfunction!(problem::plan_problem, m)?)?;
     m.add_function(wrap_pyfunction!(planner::check_output_dir, m)?)?;
     Ok(())
 }

@@ -335,7 +335,13 @@ pub fn densify(axes: &[Axis], waypoints: &[Vec<f64>], max_step: &[f64]) -> Vec<V
             let s = i as f64 / n as f64;
             out.push(a.iter().zip(&d).map(|(x, dx)| x + s * dx).collect());
         }
-        a = a.iter().zip(&d).map(|(x, dx)| x + dx).collect();
+        // The next segment starts at this waypoint exactly, unwrapped on periodic axes.
+        a = axes
+            .iter()
+            .zip(a.iter().zip(&d))
+            .zip(b)
+            .map(|((ax, (x, dx)), y)| if ax.periodic() { x + dx } else { *y })
+            .collect();
     }
     out.push(a);
     out
