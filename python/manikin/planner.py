@@ -60,7 +60,8 @@ class PlanResult:
 
     @property
     def verified(self) -> bool:
-        """Whether every frame and three points between frames passed the exact collision check."""
+        """Whether every frame, and points between frames at the validation step, passed the exact
+        collision check."""
         return bool(self._inner.verified)
 
     @property

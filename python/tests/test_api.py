@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -104,3 +106,51 @@ def test_anthropometry_scales() -> None:
     head = a.link_names.index("head")
     top_a = a.forward_kinematics(a.posture("zero"))[head]
     assert top_a[2, 3] < b.forward_kinematics(b.posture("zero"))[head][2, 3]
+
+
+def test_a_problem_built_by_hand_plans_and_coal_verifies_it(tmp_path: Path) -> None:
+    """The README's snippet: a figure, two boxes, a start and a goal, planned with settings; the
+    written motion.glb is checked with coal."""
+    from .test_plan_e2e import verify_glb
+
+    fig = manikin.Figure.human(stature_m=1.75, mass_kg=75.0, sex="male")
+    scene = manikin.Scene(floor_height_m=0.0)
+    scene.add_box("shelf", size_m=(0.4, 0.8, 0.03), position_m=(0.55, 0.0, 1.45))
+    scene.add_box("cabinet", size_m=(0.4, 0.8, 0.9), position_m=(0.6, 0.0, 0.45))
+    assert scene.object_names == ["shelf", "cabinet"]
+    start = fig.posture("rest")
+    goal = start.copy()
+    goal[fig.dof_names.index("shoulder_r_flexion")] = np.radians(60.0)
+    goal[fig.dof_names.index("elbow_r_flexion")] = np.radians(30.0)
+    problem = manikin.Problem(fig, scene, start, goal, start_root=(0.0, 0.0, 0.0), name="by-hand")
+    assert problem.branches == ["arm_r"]
+    result = manikin.plan(problem, manikin.Settings(resolution_deg=6.0), threads=1)
+    assert result.solved and result.verified, result.message
+    assert np.allclose(result.q[0], start) and np.allclose(result.q[-1], goal)
+    result.save(tmp_path / "by-hand")
+    checked = verify_glb(tmp_path / "by-hand" / "motion.glb")
+    assert checked["contacts"] == [] and checked["frames"] >= 2
+    # The same problem from two threads gives the same bytes.
+    again = manikin.plan(problem, manikin.Settings(resolution_deg=6.0), threads=2)
+    assert again.motion_json() == result.motion_json()
+
+
+def test_bad_problems_and_settings_are_refused_with_what_is_wrong() -> None:
+    fig = manikin.Figure.human()
+    scene = manikin.Scene()
+    rest = fig.posture("rest")
+    with pytest.raises(manikin.ManikinError, match="39 DOFs"):
+        manikin.Problem(fig, scene, rest[:5], rest)
+    bad = rest.copy()
+    bad[3] = np.nan
+    with pytest.raises(manikin.ManikinError, match="finite"):
+        manikin.Problem(fig, scene, rest, bad)
+    with pytest.raises(manikin.ManikinError, match="t_steps"):
+        manikin.Settings(t_steps=1)
+    with pytest.raises(manikin.ManikinError, match="search mode"):
+        manikin.Settings(search="bfs")
+    scene.add_box("a", size_m=(1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
+    with pytest.raises(manikin.ManikinError, match="used twice"):
+        scene.add_box("a", size_m=(1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
+    with pytest.raises(manikin.ManikinError, match="positive"):
+        scene.add_box("b", size_m=(-1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
