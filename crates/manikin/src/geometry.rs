@@ -105,19 +105,33 @@ pub enum GeometryError {
     },
     /// Two shapes the collision library has no exact query for: refused when the collision
     /// world is built, never treated as "no contact".
-    #[error("`{a}` ({a_kind}) against `{b}` ({b_kind}): the collision library has no exact {query} query for this pair of shapes; use a convex hull or primitive for one of them")]
-    UnsupportedPair {
-        /// The first body.
-        a: String,
-        /// Its shape kind.
-        a_kind: String,
-        /// The second body.
-        b: String,
-        /// Its shape kind.
-        b_kind: String,
-        /// The query that is missing (`intersection`, `distance`, `closest points`).
-        query: &'static str,
-    },
+    #[error("{0}")]
+    UnsupportedPair(Box<UnsupportedPair>),
+}
+
+/// The bodies and shape kinds of a [`GeometryError::UnsupportedPair`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnsupportedPair {
+    /// The first body.
+    pub a: String,
+    /// Its shape kind.
+    pub a_kind: String,
+    /// The second body.
+    pub b: String,
+    /// Its shape kind.
+    pub b_kind: String,
+    /// The query that is missing (`intersection`, `distance`, `closest points`).
+    pub query: &'static str,
+}
+
+impl std::fmt::Display for UnsupportedPair {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "`{}` ({}) against `{}` ({}): the collision library has no exact {} query for this pair of shapes; use a convex hull or primitive for one of them",
+            self.a, self.a_kind, self.b, self.b_kind, self.query
+        )
+    }
 }
 
 /// A parry shape placed in its owner's frame: `owner_from_shape` then the shape.

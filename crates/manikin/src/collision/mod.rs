@@ -301,7 +301,8 @@ impl CollisionWorld {
             Some((_, _, floor)) => vec![("floor", floor)],
             None => Vec::new(),
         };
-        let meet: [(&[(&str, &Collider)], &[(&str, &Collider)]); 5] = [
+        type Named<'s> = [(&'s str, &'s Collider)];
+        let meet: [(&Named, &Named); 5] = [
             (&links, &links),
             (&links, &objects),
             (&held_shapes, &objects),
@@ -322,13 +323,15 @@ impl CollisionWorld {
                     }
                     tried.push(key);
                     if let Some(query) = missing_query(a, b) {
-                        return Err(GeometryError::UnsupportedPair {
-                            a: na.to_string(),
-                            a_kind: shape_kind(a),
-                            b: nb.to_string(),
-                            b_kind: shape_kind(b),
-                            query,
-                        });
+                        return Err(GeometryError::UnsupportedPair(Box::new(
+                            crate::geometry::UnsupportedPair {
+                                a: na.to_string(),
+                                a_kind: shape_kind(a),
+                                b: nb.to_string(),
+                                b_kind: shape_kind(b),
+                                query,
+                            },
+                        )));
                     }
                 }
             }
@@ -358,13 +361,13 @@ impl CollisionWorld {
         let aabb = aabb_of(pose, colliders)?.loosened(margin.max(0.0));
         if let Some((h, allowed, floor)) = &self.floor {
             let ok = link.is_some_and(|l| allowed[l.index()]);
-            if !ok && aabb.mins.z < h + margin {
-                if colliders
+            if !ok
+                && aabb.mins.z < h + margin
+                && colliders
                     .iter()
                     .any(|c| hit(pose, c, &Transform::IDENTITY, floor, margin))
-                {
-                    return Some(Body::Floor);
-                }
+            {
+                return Some(Body::Floor);
             }
         }
         for i in self.bvh.intersect_aabb(&aabb) {

@@ -134,7 +134,7 @@ pub fn plan_branch(
     mode: Mode,
     limits: Limits,
     progress: &Progress,
-) -> Result<(Vec<Level>, Vec<StageStats>), BranchFailure> {
+) -> Result<(Vec<Level>, Vec<StageStats>), Box<BranchFailure>> {
     let mut chain = chain.clone();
     let mut below = below;
     let mut levels = Vec::new();
@@ -190,12 +190,12 @@ pub fn plan_branch(
                         .max_by_key(|(i, c)| (*c, std::cmp::Reverse(*i)))?;
                     (n > 0).then_some(DofId::from_index(d))
                 });
-                return Err(BranchFailure {
+                return Err(Box::new(BranchFailure {
                     group: group.name.clone(),
                     failure,
                     stats,
                     strength_dof,
-                });
+                }));
             }
         }
     }
