@@ -4,10 +4,13 @@
 //! implementation of Ching & Badler, "Collision-Free Path and Motion Planning for
 //! Anthropometric Figures" (UPenn MS-CIS-92-09, 1992).
 //!
-//! Data flow (DESIGN 2): a [`task::Task`] file names a figure ([`model`]), a scene
+//! Data flow (DESIGN 2, 13): a [`task::Task`] file names a figure ([`model`]), a scene
 //! ([`scene`]), start and goal, a grouping of the DOFs into branches and Cspace groups
-//! ([`cspace`]) and planner options; [`check`] validates it with [`kinematics`] and
-//! [`collision`].
+//! ([`cspace`]) and planner options; it resolves to a [`planner::Problem`] and
+//! [`planner::Settings`] (which callers can also build by hand), which [`planner::plan`] turns
+//! into a [`planner::PlanResult`] that [`format`](mod@format) writes. [`check`] validates a
+//! task's start and goal with [`kinematics`] and [`collision`]. Imports go one way, and nothing
+//! below the planner knows the task file.
 //!
 //! Modules, each one concept:
 //! * [`ids`]: typed indices.
@@ -15,14 +18,16 @@
 //! * [`model`]: the figure (links, joints, DOFs, postures) and the default human.
 //! * [`kinematics`]: forward kinematics, Jacobians, inverse kinematics.
 //! * [`scene`]: obstacles, holdable objects, floor, mesh files.
-//! * [`collision`]: figure-against-scene and self-collision queries (parry3d).
-//! * [`cspace`]: branches and Cspace groups (report sections 3 and 5).
+//! * [`collision`]: figure-against-scene and self-collision queries (parry3d), allowed pairs.
+//! * [`cspace`]: the configuration space: configurations, the wrap-aware metric, step rules,
+//!   resampling; branches and Cspace groups (report sections 3 and 5).
 //! * [`task`]: the TOML task file: strict parsing, overrides, validation.
 //! * [`check`]: is a task's start and goal valid, and why not.
-//! * [`planner`]: the Basic, Sequential, Control, Planar and Playback algorithms.
+//! * [`planner`]: the problem and settings; the Basic, Sequential, Control, Planar and
+//!   Playback algorithms.
 //! * [`format`](mod@format): the output files (`motion.json`, `motion.glb`, `motion.csv`).
-//! * [`strength`]: required joint torques (and, to come, strength limits and their costs).
-//! * [`defaults`]: every tuning constant.
+//! * [`strength`]: required joint torques and torque capacities (report section 11).
+//! * [`defaults`]: the defaults a user can change, and the inverse-kinematics constants.
 
 pub mod check;
 pub mod collision;
