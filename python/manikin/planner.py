@@ -12,8 +12,8 @@ import numpy as np
 import numpy.typing as npt
 
 from manikin import _core
-from manikin.result import REPORT_FILES
 from manikin.problem import Problem
+from manikin.result import REPORT_FILES
 from manikin.task import Task
 
 FloatArray = npt.NDArray[np.float64]
