@@ -156,15 +156,7 @@ impl Settings {
     ) -> PyResult<Self> {
         let d = CoreSettings::default();
         let s = CoreSettings {
-            search: match search {
-                "regions" => SearchMode::Regions,
-                "grid" => SearchMode::Grid,
-                other => {
-                    return Err(bad_argument(format!(
-                        "`{other}` is not a search mode; use \"regions\" or \"grid\""
-                    )))
-                }
-            },
+            search: SearchMode::from_name(search).map_err(bad_argument)?,
             resolution_rad: resolution_deg.map_or(d.resolution_rad, f64::to_radians),
             t_steps: t_steps.unwrap_or(d.t_steps),
             clearance_m: clearance_m.unwrap_or(d.clearance_m),

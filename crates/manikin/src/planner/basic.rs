@@ -11,8 +11,8 @@
 use std::time::Instant;
 
 use super::chain::{Chain, Level};
-use super::search::{self, Axis, Limits, Mode, SearchFailure, SearchStats};
-use super::settings::Projection;
+use super::search::{self, Axis, Limits, SearchFailure, SearchStats};
+use super::settings::Settings;
 use super::stage::{first_blocked, usable_margin, Stage, Workspace};
 use crate::cspace::{arc_lengths, AxisKind, Config};
 use crate::ids::DofId;
@@ -34,18 +34,10 @@ pub struct GroupProblem<'a> {
     pub start: &'a Config,
     /// Goal configuration.
     pub goal: &'a Config,
-    /// Joint-axis node spacing (rad).
-    pub resolution_rad: f64,
-    /// Nodes along t.
-    pub t_steps: usize,
-    /// Clearance margin (m).
-    pub margin_m: f64,
-    /// Search mode.
-    pub mode: Mode,
+    /// The settings: resolution, t steps, margin, search mode, PROJ.
+    pub settings: &'a Settings,
     /// Limits.
     pub limits: Limits,
-    /// Projection of each DOF not yet planned (missing entries: linear).
-    pub projection: &'a [Projection],
 }
 
 /// A planned group.
@@ -74,7 +66,7 @@ pub struct GroupFailure {
 /// Fig. 13: linear or quadratic per joint).
 fn base_config(pb: &GroupProblem, t: f64, cfg: &mut Config) {
     for (i, x) in cfg.q.iter_mut().enumerate() {
-        let f = pb.projection.get(i).map_or(t, |p| p.f(t));
+        let f = pb.settings.projection.get(i).map_or(t, |p| p.f(t));
         *x = pb.start.q[i] + f * (pb.goal.q[i] - pb.start.q[i]);
     }
     cfg.root = pb.start.root;
@@ -104,7 +96,7 @@ fn axes_of(pb: &GroupProblem, with_t: bool) -> Vec<Axis> {
         axes.push(Axis {
             lower: 0.0,
             upper: 1.0,
-            nodes: pb.t_steps.max(2),
+            nodes: pb.settings.t_steps.max(2),
             kind: AxisKind::Parameter,
             weight: 1.0,
         });
@@ -118,7 +110,7 @@ fn axes_of(pb: &GroupProblem, with_t: bool) -> Vec<Axis> {
             dof.upper_rad,
             a,
             b,
-            pb.resolution_rad,
+            pb.settings.resolution_rad,
             1.0,
         ));
     }
@@ -147,7 +139,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
         pb.stage.free_with_strength(ws, margin)
     };
     let mut ws = Workspace::new(pb.figure, pb.start);
-    let margin = usable_margin(pb.margin_m, |m| {
+    let margin = usable_margin(pb.settings.clearance_m, |m| {
         test(&mut ws, &start, m) && test(&mut ws, &goal, m)
     });
     let max_step: Vec<f64> = axes
@@ -199,7 +191,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
             &axes,
             &start,
             &goal,
-            pb.mode,
+            pb.settings.search,
             &free,
             &make,
             &mut rate,

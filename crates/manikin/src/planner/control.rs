@@ -20,9 +20,9 @@ use super::planar::{plan_planar, PlanarProblem};
 use super::playback;
 use super::problem::Problem;
 use super::result::{PlanResult, PlanStats, PlanStatus, Progress};
-use super::search::{Limits, Mode, SearchFailure, SearchStats};
+use super::search::{Limits, SearchFailure, SearchStats};
 use super::sequential::{plan_branch, stage_stats, BranchTry};
-use super::settings::{SearchMode, Settings};
+use super::settings::Settings;
 use super::stage::Stage;
 use crate::cspace::Config;
 use crate::ids::{DofId, GroupId, LinkId};
@@ -205,7 +205,6 @@ pub fn plan(problem: &Problem, settings: &Settings) -> PlanResult {
 fn planar_path(
     problem: &Problem,
     settings: &Settings,
-    mode: Mode,
     limits: Limits,
     stats: &mut PlanStats,
     progress: &Progress,
@@ -228,10 +227,7 @@ fn planar_path(
         start,
         goal,
         bounds,
-        resolution_m: settings.planar_resolution_m,
-        heading_steps: settings.planar_heading_steps,
-        margin_m: settings.clearance_m,
-        mode,
+        settings,
         limits,
     };
     progress.start("planar", 0);
@@ -257,10 +253,6 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
         deadline: Some(deadline),
         max_nodes: settings.max_grid_cells,
     };
-    let mode = match settings.search {
-        SearchMode::Regions => Mode::Regions,
-        SearchMode::Grid => Mode::Grid,
-    };
     let (start, goal) = (&problem.start, &problem.goal);
     let grouping = &problem.grouping;
     let mut stats = PlanStats::default();
@@ -275,7 +267,7 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     }
 
     // 1. Planar algorithm.
-    let planar = match planar_path(problem, settings, mode, limits, &mut stats, progress) {
+    let planar = match planar_path(problem, settings, limits, &mut stats, progress) {
         Ok(p) => p,
         Err((reason, s)) => return no_path("planar", reason, &s, stats, t0),
     };
@@ -300,7 +292,7 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
                 strict,
             };
             match plan_branch(
-                problem, settings, &chain, branch, &order, below, how, mode, limits, progress,
+                problem, settings, &chain, branch, &order, below, how, limits, progress,
             ) {
                 Ok((levels, mut st)) => {
                     st.iter_mut().for_each(|x| x.attempt = attempt);

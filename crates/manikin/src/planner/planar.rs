@@ -10,7 +10,8 @@
 
 use std::time::Instant;
 
-use super::search::{self, Axis, Limits, Mode, SearchFailure, SearchStats};
+use super::search::{self, Axis, Limits, SearchFailure, SearchStats};
+use super::settings::Settings;
 use super::stage::{first_blocked, usable_margin, Stage, Workspace};
 use crate::cspace::{resample_by_arc_length, AxisKind, Config};
 use crate::model::Figure;
@@ -42,14 +43,8 @@ pub struct PlanarProblem<'a> {
     pub goal: &'a Config,
     /// `[x_min, y_min, x_max, y_max]` (m).
     pub bounds: [f64; 4],
-    /// Node spacing in x and y (m).
-    pub resolution_m: f64,
-    /// Heading nodes per turn.
-    pub heading_steps: usize,
-    /// Clearance margin (m).
-    pub margin_m: f64,
-    /// Search mode.
-    pub mode: Mode,
+    /// The settings: planar resolution and heading steps, margin, search mode.
+    pub settings: &'a Settings,
     /// Limits.
     pub limits: Limits,
 }
@@ -70,15 +65,19 @@ pub fn plan_planar(
 ) -> Result<PlanarOutcome, (SearchFailure, SearchStats)> {
     let t0 = Instant::now();
     let (start, goal) = (pb.start, pb.goal);
+    let (resolution_m, heading_steps) = (
+        pb.settings.planar_resolution_m,
+        pb.settings.planar_heading_steps,
+    );
     let axes = vec![
-        Axis::turn(start.root.heading_rad, pb.heading_steps, HEADING_WEIGHT_M),
+        Axis::turn(start.root.heading_rad, heading_steps, HEADING_WEIGHT_M),
         Axis::through(
             AxisKind::Length,
             pb.bounds[0],
             pb.bounds[2],
             start.root.x_m,
             goal.root.x_m,
-            pb.resolution_m,
+            resolution_m,
             1.0,
         ),
         Axis::through(
@@ -87,7 +86,7 @@ pub fn plan_planar(
             pb.bounds[3],
             start.root.y_m,
             goal.root.y_m,
-            pb.resolution_m,
+            resolution_m,
             1.0,
         ),
     ];
@@ -99,13 +98,13 @@ pub fn plan_planar(
         stage.free(&ws.data, margin)
     };
     let mut ws = Workspace::new(pb.figure, start);
-    let margin = usable_margin(pb.margin_m, |m| {
+    let margin = usable_margin(pb.settings.clearance_m, |m| {
         test(&mut ws, &s, m) && test(&mut ws, &g, m)
     });
     let max_step = [
-        0.5 * std::f64::consts::TAU / pb.heading_steps as f64,
-        0.3 * pb.resolution_m,
-        0.3 * pb.resolution_m,
+        0.5 * std::f64::consts::TAU / heading_steps as f64,
+        0.3 * resolution_m,
+        0.3 * resolution_m,
     ];
     let (result, stats) = {
         let free = |w: &mut Workspace, p: &[f64]| test(w, p, margin);
@@ -126,7 +125,7 @@ pub fn plan_planar(
             &axes,
             &s,
             &g,
-            pb.mode,
+            pb.settings.search,
             &free,
             &make,
             &mut |_| 0.0,

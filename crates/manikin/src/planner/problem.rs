@@ -102,13 +102,16 @@ impl Problem {
                     want: figure.dof_count(),
                 });
             }
-            let named = figure.dofs().iter().map(|d| d.name.clone());
-            let root = ["root.x_m", "root.y_m", "root.z_m", "root.heading_rad"].map(String::from);
-            let values =
-                c.q.iter()
-                    .copied()
-                    .chain([c.root.x_m, c.root.y_m, c.root.z_m, c.root.heading_rad]);
-            if let Some((at, value)) = named.chain(root).zip(values).find(|(_, v)| !v.is_finite()) {
+            let r = &c.root;
+            let root = [
+                ("root.x_m", r.x_m),
+                ("root.y_m", r.y_m),
+                ("root.z_m", r.z_m),
+                ("root.heading_rad", r.heading_rad),
+            ];
+            let joints = (c.q.iter().zip(figure.dofs())).map(|(v, d)| (d.name.as_str(), *v));
+            if let Some((at, value)) = joints.chain(root).find(|(_, v)| !v.is_finite()) {
+                let at = at.to_string();
                 return Err(ProblemError::NotFinite { which, at, value });
             }
         }

@@ -11,7 +11,7 @@ use super::basic::{plan_group, GroupFailure, GroupProblem};
 use super::chain::{Chain, Level};
 use super::problem::Problem;
 use super::result::{Progress, StageStats};
-use super::search::{Limits, Mode, SearchStats};
+use super::search::{Limits, SearchStats};
 use super::settings::Settings;
 use super::stage::{Stage, StageStrength};
 use crate::cspace::Branch;
@@ -131,7 +131,6 @@ pub fn plan_branch(
     order: &[GroupId],
     below: usize,
     how: BranchTry,
-    mode: Mode,
     limits: Limits,
     progress: &Progress,
 ) -> Result<(Vec<Level>, Vec<StageStats>), Box<BranchFailure>> {
@@ -150,12 +149,8 @@ pub fn plan_branch(
             stage: &stage,
             start: &problem.start,
             goal: &problem.goal,
-            resolution_rad: settings.resolution_rad,
-            t_steps: settings.t_steps,
-            margin_m: settings.clearance_m,
-            mode,
+            settings,
             limits,
-            projection: &settings.projection,
         };
         progress.start(&group.name, how.attempt);
         let outcome = plan_group(&pb);

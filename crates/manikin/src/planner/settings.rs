@@ -18,6 +18,19 @@ pub enum SearchMode {
     Grid,
 }
 
+impl SearchMode {
+    /// The mode a task file or a caller names (`"regions"`, `"grid"`), or why that is not one.
+    pub fn from_name(name: &str) -> Result<SearchMode, String> {
+        match name {
+            "regions" => Ok(SearchMode::Regions),
+            "grid" => Ok(SearchMode::Grid),
+            other => Err(format!(
+                "`{other}` is not a search mode; use \"regions\" or \"grid\""
+            )),
+        }
+    }
+}
+
 /// How a not yet planned DOF is projected along the path (report 11.1, Fig. 13):
 /// `q0 + f(t) (q1 - q0)`.
 #[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]

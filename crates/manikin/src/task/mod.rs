@@ -27,7 +27,7 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::collision::{CollisionWorld, Held};
-use crate::cspace::{human_grouping, BranchSpec};
+use crate::cspace::{default_grouping, BranchSpec};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::{build_human, human, BodyParameters, Sex};
 use crate::planner::{Problem, ProblemError, SearchMode, Settings};
@@ -281,7 +281,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     };
 
     // Grouping.
-    let mut branches: Vec<BranchSpec> = human_grouping();
+    let mut branches: Vec<BranchSpec> = default_grouping(&figure);
     for b in &spec.grouping.branch {
         let entry = BranchSpec {
             name: b.name.clone(),
@@ -318,16 +318,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
 
     // Planner options.
     let p = &spec.planner;
-    let search = match p.search.as_str() {
-        "regions" => SearchMode::Regions,
-        "grid" => SearchMode::Grid,
-        other => {
-            return Err(ctx.invalid(
-                "planner.search",
-                format!("`{other}` is not a search mode; use \"regions\" or \"grid\""),
-            ))
-        }
-    };
+    let search = SearchMode::from_name(&p.search).map_err(|m| ctx.invalid("planner.search", m))?;
     let resolution = ctx.positive("planner.resolution_deg", p.resolution_deg)?;
     if resolution > 90.0 {
         return Err(ctx.invalid(

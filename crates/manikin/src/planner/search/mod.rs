@@ -1,7 +1,7 @@
 //! The search the Basic algorithm runs (report section 4; DESIGN 6): A* over a lattice of one
 //! Cspace group's space, through Lozano-Perez regions or node by node.
 //!
-//! Entry points: [`Axis`], [`search`], [`Mode`], [`SearchFailure`], [`densify`]. Modules:
+//! Entry points: [`Axis`], [`search`] (in a [`SearchMode`]), [`SearchFailure`], [`densify`]. Modules:
 //! `lattice` (nodes, their cached free test), `regions` (the region graph and its A*),
 //! `grid` (A* over nodes).
 //!
@@ -9,14 +9,14 @@
 //! group's DOFs; for the Planar algorithm heading, x, y). Whether a node is free is asked of the
 //! caller's test, lazily, once per node, and cached.
 //!
-//! * [`Mode::Regions`]: in each slice that fixes every axis but the last, a maximal run of free
+//! * [`SearchMode::Regions`]: in each slice that fixes every axis but the last, a maximal run of free
 //!   nodes along the last axis is one region; regions of slices one step apart along one axis are
 //!   adjacent when their runs overlap. A* runs over this graph with the straight-line distance to
 //!   the goal as heuristic (admissible: every path is at least that long). A path crosses each
 //!   region through its kernel, the middle of its run, and passes from one region to the next at
 //!   the middle of their runs' overlap: it keeps away from obstacles and leaves room for the next
 //!   group (report Fig. 6). Slices are built only when the search reaches them.
-//! * [`Mode::Grid`]: A* over the nodes themselves, each joined to its 2k axis neighbours (report
+//! * [`SearchMode::Grid`]: A* over the nodes themselves, each joined to its 2k axis neighbours (report
 //!   section 11.3).
 //!
 //! Distances are Euclidean in axis values scaled by each axis's weight; periodic axes (heading)
@@ -36,6 +36,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use super::settings::SearchMode;
 use crate::cspace::AxisKind;
 use lattice::Lattice;
 
@@ -152,15 +153,6 @@ impl Axis {
     }
 }
 
-/// How the lattice is searched.
-#[derive(Copy, Clone, Debug, PartialEq, Eq, Serialize)]
-pub enum Mode {
-    /// A* over regions.
-    Regions,
-    /// A* over nodes.
-    Grid,
-}
-
 /// What the search did.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct SearchStats {
@@ -253,7 +245,7 @@ pub fn search<W: Send>(
     axes: &[Axis],
     start: &[f64],
     goal: &[f64],
-    mode: Mode,
+    mode: SearchMode,
     free: &FreeTest<W>,
     workspace: &MakeWorkspace<W>,
     rate: &mut Rate,
@@ -279,8 +271,8 @@ pub fn search<W: Send>(
             return (Err(SearchFailure::GoalBlocked), lat.stats);
         }
         let found = match mode {
-            Mode::Regions => regions::astar(&mut lat, &s, &g, start, goal, rate),
-            Mode::Grid => grid::astar(&mut lat, &s, &g, start, goal, rate),
+            SearchMode::Regions => regions::astar(&mut lat, &s, &g, start, goal, rate),
+            SearchMode::Grid => grid::astar(&mut lat, &s, &g, start, goal, rate),
         };
         if lat.out_of_time {
             return (Err(SearchFailure::OutOfTime), lat.stats);
@@ -369,7 +361,7 @@ mod tests {
             Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
             Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
         ];
-        for mode in [Mode::Regions, Mode::Grid] {
+        for mode in [SearchMode::Regions, SearchMode::Grid] {
             let (r, stats) = search(
                 &axes,
                 &[0.1, 0.1],
@@ -412,7 +404,7 @@ mod tests {
             Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.025, 1.0),
             Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.025, 1.0),
         ];
-        for mode in [Mode::Regions, Mode::Grid] {
+        for mode in [SearchMode::Regions, SearchMode::Grid] {
             let (r, _) = search(
                 &axes,
                 &[0.0, 0.0],
@@ -454,7 +446,7 @@ mod tests {
             &axes,
             &[0.1, 0.1],
             &[0.9, 0.1],
-            Mode::Regions,
+            SearchMode::Regions,
             &|_: &mut (), p| blocked(p),
             &|| (),
             &mut |_| 0.0,
@@ -466,7 +458,7 @@ mod tests {
             &axes,
             &[0.5, 0.1],
             &[0.9, 0.1],
-            Mode::Grid,
+            SearchMode::Grid,
             &|_: &mut (), p| blocked(p),
             &|| (),
             &mut |_| 0.0,
@@ -488,7 +480,7 @@ mod tests {
             &axes,
             &[0.2, 0.5],
             &[6.0, 0.5],
-            Mode::Regions,
+            SearchMode::Regions,
             &|_: &mut (), p| free(p),
             &|| (),
             &mut |_| 0.0,
@@ -516,7 +508,7 @@ mod tests {
             &axes,
             &[0.0, 0.0],
             &[1.0, 1.0],
-            Mode::Grid,
+            SearchMode::Grid,
             &|_: &mut (), _| true,
             &|| (),
             &mut |_| 0.0,
