@@ -13,6 +13,7 @@ use crate::cspace::Config;
 use crate::ids::LinkId;
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
+use crate::planner::Problem;
 use crate::task::{EndIk, Task};
 
 /// The figure, summarized.
@@ -314,16 +315,76 @@ fn end_report(
 
 /// Checks a task's start and goal.
 pub fn check(task: &Task) -> CheckReport {
-    let fig = &task.problem.figure;
-    let world = task.problem.world();
-    let body = fig.body().copied().unwrap_or_default();
+    let problem = &task.problem;
+    let (fig, world) = (&problem.figure, problem.world());
+    let branches = branch_summaries(problem);
+    let planned_dofs = branches
+        .iter()
+        .filter(|b| b.planned)
+        .map(|b| b.dof_count)
+        .sum();
+    let moving_dofs = problem
+        .start
+        .q
+        .iter()
+        .zip(&problem.goal.q)
+        .filter(|(a, b)| (*a - *b).abs() > 1e-9)
+        .count();
+    let start = end_report(task, world, &problem.start, task.start_ik.as_ref(), "start");
+    let goal = end_report(task, world, &problem.goal, task.goal_ik.as_ref(), "goal");
+    CheckReport {
+        task: task.name.clone(),
+        description: task.description.clone(),
+        file: task.file.clone(),
+        valid: start.valid && goal.valid,
+        figure: figure_summary(problem),
+        objects: problem
+            .scene
+            .objects
+            .iter()
+            .map(|o| ObjectSummary {
+                name: o.name.clone(),
+                shape: o.shape.kind().into(),
+                holdable: o.holdable,
+                mass_kg: o.mass_kg,
+                position_m: o.world_from_object.translation.to_array(),
+            })
+            .collect(),
+        floor_m: problem.scene.floor.as_ref().map(|f| f.height_m),
+        order: problem
+            .grouping
+            .order
+            .iter()
+            .map(|b| problem.grouping.branches[b.index()].name.clone())
+            .collect(),
+        branches,
+        planned_dofs,
+        moving_dofs,
+        holds: problem
+            .holds
+            .iter()
+            .map(|h| {
+                [
+                    problem.scene.object(h.object).name.clone(),
+                    fig.link(h.link).name.clone(),
+                ]
+            })
+            .collect(),
+        clearance_m: task.settings.clearance_m,
+        start,
+        goal,
+    }
+}
+
+/// The branches of the problem's grouping, with their groups' DOFs and moved links by name.
+fn branch_summaries(problem: &Problem) -> Vec<BranchSummary> {
+    let fig = &problem.figure;
     let names = |ls: &[LinkId]| {
         ls.iter()
             .map(|l| fig.link(*l).name.clone())
             .collect::<Vec<_>>()
     };
-    let branches: Vec<BranchSummary> = task
-        .problem
+    problem
         .grouping
         .branches
         .iter()
@@ -332,7 +393,7 @@ pub fn check(task: &Task) -> CheckReport {
                 .groups
                 .iter()
                 .map(|g| {
-                    let g = task.problem.grouping.group(*g);
+                    let g = problem.grouping.group(*g);
                     GroupSummary {
                         name: g.name.clone(),
                         dofs: g.dofs.iter().map(|d| fig.dof(*d).name.clone()).collect(),
@@ -347,105 +408,39 @@ pub fn check(task: &Task) -> CheckReport {
                 groups,
             }
         })
-        .collect();
-    let planned_dofs = branches
-        .iter()
-        .filter(|b| b.planned)
-        .map(|b| b.dof_count)
-        .sum();
-    let moving_dofs = task
-        .problem
-        .start
-        .q
-        .iter()
-        .zip(&task.problem.goal.q)
-        .filter(|(a, b)| (*a - *b).abs() > 1e-9)
-        .count();
-    let start = end_report(
-        task,
-        world,
-        &task.problem.start,
-        task.start_ik.as_ref(),
-        "start",
-    );
-    let goal = end_report(
-        task,
-        world,
-        &task.problem.goal,
-        task.goal_ik.as_ref(),
-        "goal",
-    );
-    CheckReport {
-        task: task.name.clone(),
-        description: task.description.clone(),
-        file: task.file.clone(),
-        valid: start.valid && goal.valid,
-        figure: FigureSummary {
-            model: fig.name().to_string(),
-            links: fig.links().len(),
-            dofs: fig.dof_count(),
-            stature_m: body.stature_m,
-            mass_kg: fig.mass_kg(),
-            sex: match body.sex {
-                crate::model::Sex::Male => "male".into(),
-                crate::model::Sex::Female => "female".into(),
-            },
-            link_names: fig.links().iter().map(|l| l.name.clone()).collect(),
-            dof_table: fig
-                .dofs()
-                .iter()
-                .map(|d| DofSummary {
-                    name: d.name.clone(),
-                    lower_deg: d.lower_rad.to_degrees(),
-                    upper_deg: d.upper_rad.to_degrees(),
-                })
-                .collect(),
-            allowed_pairs: task
-                .problem
-                .world()
-                .allowed()
-                .pairs()
-                .into_iter()
-                .map(|(a, b)| [fig.link(a).name.clone(), fig.link(b).name.clone()])
-                .collect(),
+        .collect()
+}
+
+/// The figure: its body, links, DOF ranges and the link pairs allowed to touch.
+fn figure_summary(problem: &Problem) -> FigureSummary {
+    let fig = &problem.figure;
+    let body = fig.body().copied().unwrap_or_default();
+    FigureSummary {
+        model: fig.name().to_string(),
+        links: fig.links().len(),
+        dofs: fig.dof_count(),
+        stature_m: body.stature_m,
+        mass_kg: fig.mass_kg(),
+        sex: match body.sex {
+            crate::model::Sex::Male => "male".into(),
+            crate::model::Sex::Female => "female".into(),
         },
-        objects: task
-            .problem
-            .scene
-            .objects
+        link_names: fig.links().iter().map(|l| l.name.clone()).collect(),
+        dof_table: fig
+            .dofs()
             .iter()
-            .map(|o| ObjectSummary {
-                name: o.name.clone(),
-                shape: o.shape.kind().into(),
-                holdable: o.holdable,
-                mass_kg: o.mass_kg,
-                position_m: o.world_from_object.translation.to_array(),
+            .map(|d| DofSummary {
+                name: d.name.clone(),
+                lower_deg: d.lower_rad.to_degrees(),
+                upper_deg: d.upper_rad.to_degrees(),
             })
             .collect(),
-        floor_m: task.problem.scene.floor.as_ref().map(|f| f.height_m),
-        order: task
-            .problem
-            .grouping
-            .order
-            .iter()
-            .map(|b| task.problem.grouping.branches[b.index()].name.clone())
+        allowed_pairs: problem
+            .world()
+            .allowed()
+            .pairs()
+            .into_iter()
+            .map(|(a, b)| [fig.link(a).name.clone(), fig.link(b).name.clone()])
             .collect(),
-        branches,
-        planned_dofs,
-        moving_dofs,
-        holds: task
-            .problem
-            .holds
-            .iter()
-            .map(|h| {
-                [
-                    task.problem.scene.object(h.object).name.clone(),
-                    fig.link(h.link).name.clone(),
-                ]
-            })
-            .collect(),
-        clearance_m: task.settings.clearance_m,
-        start,
-        goal,
     }
 }

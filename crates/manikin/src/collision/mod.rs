@@ -17,14 +17,18 @@
 //! bodies), so no query answers "no contact" for want of an algorithm.
 
 pub mod allowed;
+mod contacts;
+mod pair;
 
 pub use allowed::AllowedPairs;
+pub use pair::shape_query;
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
-use parry3d_f64::query::{self, ClosestPoints};
-use parry3d_f64::shape::{HalfSpace, Segment, SharedShape};
+use parry3d_f64::shape::{HalfSpace, SharedShape};
 use serde::Serialize;
+
+use pair::{aabb_of, bounding_sphere, dist, hit, missing_query, shape_kind, world};
 
 use crate::geometry::{Collider, GeometryError, Shape, Transform, Vec3};
 use crate::ids::{LinkId, ObjectId};
@@ -101,90 +105,6 @@ impl std::fmt::Debug for CollisionWorld {
     }
 }
 
-/// A sphere holding every collider (centre in the owner's frame, radius).
-fn bounding_sphere(colliders: &[Collider]) -> (Vec3, f64) {
-    match aabb_of(&Transform::IDENTITY, colliders) {
-        Some(b) => {
-            let c = (b.mins + b.maxs) * 0.5;
-            (c, (b.maxs - c).length())
-        }
-        None => (Vec3::ZERO, 0.0),
-    }
-}
-
-fn world(t: &Transform, c: &Collider) -> Transform {
-    *t * c.owner_from_shape
-}
-
-/// Distance-aware overlap test of two colliders at world poses: true when closer than `margin`.
-fn hit(pa: &Transform, a: &Collider, pb: &Transform, b: &Collider, margin: f64) -> bool {
-    let (wa, wb) = (world(pa, a), world(pb, b));
-    // Capsule against capsule (most figure pairs): the segments' closest points, exactly, with
-    // parry's segment routine instead of the general GJK.
-    if let (Some(ca), Some(cb)) = (a.shape.as_capsule(), b.shape.as_capsule()) {
-        let (a0, a1) = (
-            wa.transform_point(ca.segment.a),
-            wa.transform_point(ca.segment.b),
-        );
-        let (b0, b1) = (
-            wb.transform_point(cb.segment.a),
-            wb.transform_point(cb.segment.b),
-        );
-        let (la, lb) = query::details::closest_points_segment_segment_with_locations_nD(
-            (&a0, &a1),
-            (&b0, &b1),
-        );
-        let pa = Segment::new(a0, a1).point_at(&la);
-        let pb = Segment::new(b0, b1).point_at(&lb);
-        let reach = ca.radius + cb.radius + margin.max(0.0);
-        return (pa - pb).length_squared() <= reach * reach;
-    }
-    // Every pair that can meet was found answerable when the world was built
-    // (`CollisionWorld::check_pairs`); were one not, it would count as a contact, never as none.
-    if margin <= 0.0 {
-        return query::intersection_test(&wa, &*a.shape, &wb, &*b.shape)
-            .map(|r| r.intersecting)
-            .unwrap_or(true);
-    }
-    match query::closest_points(&wa, &*a.shape, &wb, &*b.shape, margin) {
-        Ok(ClosestPoints::Intersecting) | Ok(ClosestPoints::WithinMargin(..)) | Err(_) => true,
-        Ok(ClosestPoints::Disjoint) => false,
-    }
-}
-
-fn dist(pa: &Transform, a: &Collider, pb: &Transform, b: &Collider) -> f64 {
-    // Answerable by construction (see `hit`); 0, a contact, were it not.
-    query::distance(&world(pa, a), &*a.shape, &world(pb, b), &*b.shape)
-        .map(|d| d.distance)
-        .unwrap_or(0.0)
-}
-
-/// Which exact query, if any, parry lacks for this pair of shapes.
-fn missing_query(a: &Collider, b: &Collider) -> Option<&'static str> {
-    let (pa, pb) = (
-        Transform::IDENTITY,
-        Transform::from_translation(Vec3::new(0.0, 0.0, 10.0)),
-    );
-    let (wa, wb) = (world(&pa, a), world(&pb, b));
-    if query::intersection_test(&wa, &*a.shape, &wb, &*b.shape).is_err() {
-        return Some("intersection");
-    }
-    if query::distance(&wa, &*a.shape, &wb, &*b.shape).is_err() {
-        return Some("distance");
-    }
-    if query::closest_points(&wa, &*a.shape, &wb, &*b.shape, 0.01).is_err() {
-        return Some("closest points");
-    }
-    None
-}
-
-fn aabb_of(t: &Transform, colliders: &[Collider]) -> Option<Aabb> {
-    colliders
-        .iter()
-        .map(|c| c.shape.compute_aabb(&world(t, c)))
-        .reduce(|a, b| a.merged(&b))
-}
-
 /// The colliders of each link of `figure`.
 pub fn link_colliders(figure: &Figure) -> Result<Vec<Vec<Collider>>, GeometryError> {
     figure
@@ -192,10 +112,6 @@ pub fn link_colliders(figure: &Figure) -> Result<Vec<Vec<Collider>>, GeometryErr
         .iter()
         .map(|l| l.shapes.iter().map(Shape::to_collider).collect())
         .collect()
-}
-
-fn shape_kind(c: &Collider) -> String {
-    format!("{:?}", c.shape.shape_type()).to_lowercase()
 }
 
 impl CollisionWorld {
@@ -316,7 +232,8 @@ impl CollisionWorld {
             .chain([(floor_side.as_slice(), held_shapes.as_slice())])
         {
             for (na, a) in left {
-                for (nb, b) in right {
+                // A held object is never tested against itself.
+                for (nb, b) in right.iter().filter(|(_, b)| !std::ptr::eq(*a, *b)) {
                     let key = (a.shape.shape_type(), b.shape.shape_type());
                     if tried.contains(&key) {
                         continue;
@@ -460,94 +377,6 @@ impl CollisionWorld {
         best
     }
 
-    /// Every contact closer than `margin` in the posture of `data`: links against the scene,
-    /// links against links (allowed pairs excluded), held objects against the scene
-    /// and against links other than their holder.
-    pub fn contacts(&self, figure: &Figure, data: &KinematicsData, margin: f64) -> Vec<Contact> {
-        let mut out = Vec::new();
-        let n = figure.links().len();
-        for i in 0..n {
-            let l = LinkId::from_index(i);
-            let p = &data.world_from_link[i];
-            if let Some(b) = self.link_hits_scene(l, p, margin) {
-                let d = self.body_distance(&self.links[i], p, b);
-                out.push(Contact {
-                    a: Body::Link(l),
-                    b,
-                    distance_m: d,
-                });
-            }
-            for j in i + 1..n {
-                let m = LinkId::from_index(j);
-                if self.allowed.allows(l, m) {
-                    continue;
-                }
-                if self.links_hit(l, p, m, &data.world_from_link[j], margin) {
-                    let d = self.links[i]
-                        .iter()
-                        .flat_map(|x| self.links[j].iter().map(move |y| (x, y)))
-                        .map(|(x, y)| dist(p, x, &data.world_from_link[j], y))
-                        .fold(f64::INFINITY, f64::min);
-                    out.push(Contact {
-                        a: Body::Link(l),
-                        b: Body::Link(m),
-                        distance_m: d,
-                    });
-                }
-            }
-        }
-        for h in &self.held {
-            let pose = data.world_from_link[h.link.index()] * h.link_from_object;
-            let o = &self.objects[h.object.index()];
-            let cs = std::slice::from_ref(&o.collider);
-            if let Some(b) = self.shapes_hit_scene(cs, &pose, None, Some(h.object.index()), margin)
-            {
-                out.push(Contact {
-                    a: Body::Object(h.object),
-                    b,
-                    distance_m: self.body_distance(cs, &pose, b),
-                });
-            }
-            for i in 0..n {
-                if i == h.link.index() {
-                    continue;
-                }
-                let lp = &data.world_from_link[i];
-                if self.links[i]
-                    .iter()
-                    .any(|c| hit(lp, c, &pose, &o.collider, margin))
-                {
-                    let d = self.links[i]
-                        .iter()
-                        .map(|c| dist(lp, c, &pose, &o.collider))
-                        .fold(f64::INFINITY, f64::min);
-                    out.push(Contact {
-                        a: Body::Object(h.object),
-                        b: Body::Link(LinkId::from_index(i)),
-                        distance_m: d,
-                    });
-                }
-            }
-        }
-        out
-    }
-
-    fn body_distance(&self, cs: &[Collider], pose: &Transform, b: Body) -> f64 {
-        match b {
-            Body::Object(o) => {
-                let o = &self.objects[o.index()];
-                cs.iter()
-                    .map(|c| dist(pose, c, &o.world_from_object, &o.collider))
-                    .fold(f64::INFINITY, f64::min)
-            }
-            Body::Floor => {
-                let h = self.floor.as_ref().map_or(0.0, |f| f.0);
-                aabb_of(pose, cs).map_or(f64::INFINITY, |bb| (bb.mins.z - h).max(0.0))
-            }
-            Body::Link(_) => f64::NAN,
-        }
-    }
-
     /// Whether held object `h`, with the figure at `data`, comes closer than `margin` to the scene
     /// (when `with_scene`), to any of `links` (its holder excepted), or to another of `others`
     /// (held objects).
@@ -603,32 +432,74 @@ impl CollisionWorld {
     }
 }
 
-/// One exact query between two shapes at world poses: (do they intersect, their distance).
-/// The distance is 0 when they intersect.
-pub fn shape_query(
-    a: &Shape,
-    pa: &Transform,
-    b: &Shape,
-    pb: &Transform,
-) -> Result<(bool, f64), GeometryError> {
-    let (ca, cb) = (a.to_collider()?, b.to_collider()?);
-    let inter = query::intersection_test(&world(pa, &ca), &*ca.shape, &world(pb, &cb), &*cb.shape)
-        .map(|r| r.intersecting)
-        .map_err(|_| GeometryError::BadMesh {
-            reason: format!(
-                "parry has no intersection test for {} against {}",
-                a.kind(),
-                b.kind()
-            ),
-        })?;
-    let d = query::distance(&world(pa, &ca), &*ca.shape, &world(pb, &cb), &*cb.shape)
-        .map(|r| r.distance)
-        .map_err(|_| GeometryError::BadMesh {
-            reason: format!(
-                "parry has no distance query for {} against {}",
-                a.kind(),
-                b.kind()
-            ),
-        })?;
-    Ok((inter, if inter { 0.0 } else { d }))
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{build_human, BodyParameters, Sex};
+    use crate::scene::{Floor, SceneObject};
+
+    fn world_with_floor() -> CollisionWorld {
+        let figure = build_human(&BodyParameters {
+            stature_m: 1.75,
+            mass_kg: 75.0,
+            sex: Sex::Male,
+        })
+        .expect("the default human builds");
+        let scene = Scene {
+            objects: vec![SceneObject {
+                name: "crate".into(),
+                shape: Shape::Box {
+                    center: [0.0; 3],
+                    half_extents: [0.1, 0.1, 0.1],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+                world_from_object: Transform::from_translation(Vec3::new(0.5, 0.0, 1.0)),
+                holdable: true,
+                mass_kg: 1.0,
+                allowed_links: Vec::new(),
+            }],
+            floor: Some(Floor {
+                height_m: 0.0,
+                allowed_links: Vec::new(),
+            }),
+        };
+        CollisionWorld::new(&figure, &scene).expect("boxes and capsules have every query")
+    }
+
+    #[test]
+    fn a_half_space_against_a_half_space_has_no_query() {
+        let half = Collider {
+            owner_from_shape: Transform::IDENTITY,
+            shape: SharedShape::new(HalfSpace::new(Vec3::Z)),
+        };
+        assert!(missing_query(&half, &half).is_some());
+    }
+
+    /// A held object whose shape parry cannot test against the floor is refused when the world
+    /// is built, naming both bodies, rather than answering "no contact" in every query.
+    #[test]
+    fn a_pair_without_a_query_is_refused_with_both_names() {
+        let mut w = world_with_floor();
+        w.objects[0].collider = Collider {
+            owner_from_shape: Transform::IDENTITY,
+            shape: SharedShape::new(HalfSpace::new(Vec3::X)),
+        };
+        // Not held, the object never meets the floor: the world stands.
+        assert!(w.check_pairs().is_ok());
+        let holder = LinkId::from_index(w.links.len() - 1);
+        let held = w.with_held(vec![Held {
+            object: ObjectId::from_index(0),
+            link: holder,
+            link_from_object: Transform::IDENTITY,
+        }]);
+        match held {
+            Ok(_) => panic!("a half-space held against the floor must be refused"),
+            Err(GeometryError::UnsupportedPair(p)) => {
+                let names = [p.a.as_str(), p.b.as_str()];
+                assert!(names.contains(&"floor") && names.contains(&"crate"), "{p}");
+                assert_eq!(p.a_kind, "halfspace");
+            }
+            Err(other) => panic!("expected an unsupported pair, got {other}"),
+        }
+    }
 }

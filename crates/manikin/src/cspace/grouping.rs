@@ -185,45 +185,11 @@ impl Grouping {
                 planned: false,
             });
         }
-        let order: Vec<BranchId> = match order {
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    branches
-                        .iter()
-                        .position(|b| &b.name == n)
-                        .map(BranchId::from_index)
-                        .ok_or_else(|| GroupingError::UnknownBranch(n.clone()))
-                })
-                .collect::<Result<_, _>>()?,
-            None => branches
-                .iter()
-                .enumerate()
-                .filter(|(_, b)| {
-                    b.groups
-                        .iter()
-                        .any(|g| groups[g.index()].dofs.iter().any(|d| changes(*d)))
-                })
-                .map(|(i, _)| BranchId::from_index(i))
-                .collect(),
-        };
+        let order = plan_order(&branches, &groups, order, changes)?;
         for b in &order {
             branches[b.index()].planned = true;
         }
-        // A link's owner: the planned group of the most distal planned DOF on its chain.
-        let mut link_owner = vec![None; figure.links().len()];
-        for (li, owner) in link_owner.iter_mut().enumerate() {
-            let l = LinkId::from_index(li);
-            *owner = figure
-                .chain_dofs(l)
-                .iter()
-                .rev()
-                .filter_map(|d| owner_of_dof[d.index()])
-                .find(|g| branches[groups[g.index()].branch.index()].planned);
-            if let Some(g) = *owner {
-                groups[g.index()].moved_links.push(l);
-            }
-        }
+        let link_owner = link_owners(figure, &branches, &mut groups, &owner_of_dof);
         Ok(Grouping {
             branches,
             groups,
@@ -370,6 +336,62 @@ pub fn human_grouping() -> Vec<BranchSpec> {
         });
     }
     v
+}
+
+/// The branches to plan, in order: `order`'s names, or every branch with a DOF for which
+/// `changes` is true, in the listed order.
+fn plan_order(
+    branches: &[Branch],
+    groups: &[Group],
+    order: Option<&[String]>,
+    changes: &dyn Fn(DofId) -> bool,
+) -> Result<Vec<BranchId>, GroupingError> {
+    Ok(match order {
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                branches
+                    .iter()
+                    .position(|b| &b.name == n)
+                    .map(BranchId::from_index)
+                    .ok_or_else(|| GroupingError::UnknownBranch(n.clone()))
+            })
+            .collect::<Result<_, _>>()?,
+        None => branches
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| {
+                b.groups
+                    .iter()
+                    .any(|g| groups[g.index()].dofs.iter().any(|d| changes(*d)))
+            })
+            .map(|(i, _)| BranchId::from_index(i))
+            .collect(),
+    })
+}
+
+/// Each link's owner, the planned group of the most distal planned DOF on its chain, and
+/// each group's moved links.
+fn link_owners(
+    figure: &Figure,
+    branches: &[Branch],
+    groups: &mut [Group],
+    owner_of_dof: &[Option<GroupId>],
+) -> Vec<Option<GroupId>> {
+    let mut link_owner = vec![None; figure.links().len()];
+    for (li, owner) in link_owner.iter_mut().enumerate() {
+        let l = LinkId::from_index(li);
+        *owner = figure
+            .chain_dofs(l)
+            .iter()
+            .rev()
+            .filter_map(|d| owner_of_dof[d.index()])
+            .find(|g| branches[groups[g.index()].branch.index()].planned);
+        if let Some(g) = *owner {
+            groups[g.index()].moved_links.push(l);
+        }
+    }
+    link_owner
 }
 
 #[cfg(test)]

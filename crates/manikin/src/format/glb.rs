@@ -25,8 +25,8 @@ use super::shapes::{collision_entries, display_mesh};
 use super::y_up_rotation;
 use crate::geometry::{Shape, Transform, Vec3};
 use crate::kinematics::{forward_kinematics, KinematicsData};
-use crate::planner::PlanResult;
 use crate::planner::Problem;
+use crate::planner::{Motion, PlanResult};
 
 fn to_y_up(t: &Transform) -> ([f64; 3], [f64; 4]) {
     let c = y_up_rotation();
@@ -125,7 +125,8 @@ fn node(name: &str, pose: &Transform, mesh: Option<usize>, extras: Value) -> Val
     n
 }
 
-/// `motion.glb` for a solved plan of `task` (a scene without animation when there is no motion).
+/// `motion.glb` for a solved plan of `problem` (a scene without animation when there is no
+/// motion).
 pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
     let fig = &problem.figure;
     let mut b = Builder::default();
@@ -135,24 +136,89 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
         {"name": "object", "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.55, 0.15, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.7}},
         {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.8, 0.78, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0}}
     ]);
-    let mut nodes: Vec<Value> = Vec::new();
-    let frames: Vec<_> = result
-        .motion
-        .as_ref()
-        .map(|m| m.frames.clone())
-        .unwrap_or_default();
-    let frame_times: Vec<f64> = result
-        .motion
-        .as_ref()
-        .map(|m| m.times_s.clone())
-        .unwrap_or_default();
     let mut data = KinematicsData::new(fig);
-    let start_root = problem.start.root;
-    forward_kinematics(fig, &start_root.transform(), &problem.start.q, &mut data);
+    forward_kinematics(
+        fig,
+        &problem.start.root.transform(),
+        &problem.start.q,
+        &mut data,
+    );
     let start_poses = data.world_from_link.clone();
 
-    // Scene: obstacles and objects.
-    let mut scene_children = Vec::new();
+    // Node 0 is the scene, filled once its children are known.
+    let mut nodes: Vec<Value> = vec![Value::Null];
+    let scene = scene_nodes(problem, &start_poses, &mut b, &mut nodes);
+    nodes[0] = json!({"name": "scene", "children": scene.children});
+
+    // The figure.
+    let figure_index = nodes.len();
+    nodes.push(Value::Null);
+    let mut link_nodes = Vec::new();
+    for (i, l) in fig.links().iter().enumerate() {
+        let mesh = b.mesh(&l.name, &l.shapes, 0);
+        let extras =
+            json!({"collision": l.shapes.iter().flat_map(collision_entries).collect::<Vec<_>>()});
+        link_nodes.push(nodes.len());
+        nodes.push(node(&l.name, &start_poses[i], mesh, extras));
+    }
+    nodes[figure_index] = json!({
+        "name": "figure",
+        "children": link_nodes,
+        "extras": {"allowed_pairs": scene.allowed, "figure": fig.name()}
+    });
+
+    let animation = match &result.motion {
+        Some(m) if !m.frames.is_empty() => Some(animation(
+            problem,
+            m,
+            &link_nodes,
+            &scene.object_node,
+            &mut b,
+        )),
+        _ => None,
+    };
+
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    let mut root = json!({
+        "asset": {"version": "2.0", "generator": concat!("manikin ", env!("CARGO_PKG_VERSION"))},
+        "scene": 0,
+        "scenes": [{"name": problem.name, "nodes": [0, figure_index]}],
+        "nodes": nodes,
+        "meshes": b.meshes,
+        "materials": materials,
+        "accessors": b.accessors,
+        "bufferViews": b.views,
+        "buffers": [{"byteLength": b.bin.len()}],
+    });
+    if let Some(a) = animation {
+        root["animations"] = json!([a]);
+    }
+    container(&root, &b.bin)
+}
+
+/// The scene's nodes, pushed onto `nodes`.
+struct SceneNodes {
+    /// Their indices: the objects, then the floor.
+    children: Vec<usize>,
+    /// Per scene object, its node.
+    object_node: Vec<usize>,
+    /// Every pair allowed to touch, by name: the figure's link pairs, each held object with its
+    /// holder, and each object with the links the task lets touch it.
+    allowed: Vec<[String; 2]>,
+}
+
+/// Pushes a node for every scene object (a held one where the start posture holds it) and one
+/// for the floor (a thin 6 m square under the figure's start).
+fn scene_nodes(
+    problem: &Problem,
+    start_poses: &[Transform],
+    b: &mut Builder,
+    nodes: &mut Vec<Value>,
+) -> SceneNodes {
+    let fig = &problem.figure;
+    let mut children = Vec::new();
     let mut object_node = vec![usize::MAX; problem.scene.objects.len()];
     let mut allowed: Vec<[String; 2]> = problem
         .world()
@@ -166,7 +232,6 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
             ]
         })
         .collect();
-    nodes.push(Value::Null); // `scene`, filled below
     for (i, o) in problem.scene.objects.iter().enumerate() {
         let held = problem.holds.iter().find(|h| h.object.index() == i);
         let material = if o.holdable { 2 } else { 1 };
@@ -177,7 +242,7 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
         };
         let extras = json!({"collision": collision_entries(&o.shape)});
         object_node[i] = nodes.len();
-        scene_children.push(nodes.len());
+        children.push(nodes.len());
         nodes.push(node(&o.name, &pose, mesh, extras));
         if let Some(h) = held {
             allowed.push([fig.links()[h.link.index()].name.clone(), o.name.clone()]);
@@ -194,9 +259,9 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
             rotation: [0.0, 0.0, 0.0, 1.0],
         };
         let mesh = b.mesh("floor", &[shape], 3);
-        let pose =
-            Transform::from_translation(Vec3::new(start_root.x_m, start_root.y_m, f.height_m));
-        scene_children.push(nodes.len());
+        let start = problem.start.root;
+        let pose = Transform::from_translation(Vec3::new(start.x_m, start.y_m, f.height_m));
+        children.push(nodes.len());
         nodes.push(node(
             "floor",
             &pose,
@@ -204,106 +269,83 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
             json!({"floor": {"height_m": f.height_m, "allowed_links": f.allowed_links}}),
         ));
     }
-    nodes[0] = json!({"name": "scene", "children": scene_children});
+    SceneNodes {
+        children,
+        object_node,
+        allowed,
+    }
+}
 
-    // The figure.
-    let figure_index = nodes.len();
-    nodes.push(Value::Null);
-    let mut link_nodes = Vec::new();
-    for (i, l) in fig.links().iter().enumerate() {
-        let mesh = b.mesh(&l.name, &l.shapes, 0);
-        let extras =
-            json!({"collision": l.shapes.iter().flat_map(collision_entries).collect::<Vec<_>>()});
-        link_nodes.push(nodes.len());
-        nodes.push(node(&l.name, &start_poses[i], mesh, extras));
+/// The motion as one glTF animation: per link and per held object, a translation and a
+/// rotation sampler over the frame times, linear.
+fn animation(
+    problem: &Problem,
+    motion: &Motion,
+    link_nodes: &[usize],
+    object_node: &[usize],
+    b: &mut Builder,
+) -> Value {
+    let fig = &problem.figure;
+    let mut data = KinematicsData::new(fig);
+    // glTF wants strictly increasing input times; two frames a hair apart in time can round
+    // to the same 32-bit float, so such a frame is moved to the next float (< 1 µs).
+    let mut times: Vec<f32> = motion.times_s.iter().map(|t| *t as f32).collect();
+    for k in 1..times.len() {
+        if times[k] <= times[k - 1] {
+            times[k] = f32::from_bits(times[k - 1].to_bits() + 1);
+        }
     }
-    nodes[figure_index] = json!({
-        "name": "figure",
-        "children": link_nodes,
-        "extras": {"allowed_pairs": allowed, "figure": fig.name()}
-    });
+    let input = b.floats(&times, "SCALAR", 1, None, true);
+    let frames = &motion.frames;
+    let n_links = fig.links().len();
+    let mut tr: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 3); n_links];
+    let mut ro: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 4); n_links];
+    let mut htr: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
+    let mut hro: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
+    for c in frames {
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        for i in 0..n_links {
+            let (t, r) = to_y_up(&data.world_from_link[i]);
+            tr[i].extend(t.iter().map(|x| *x as f32));
+            ro[i].extend(r.iter().map(|x| *x as f32));
+        }
+        for (k, h) in problem.holds.iter().enumerate() {
+            let (t, r) = to_y_up(&(data.world_from_link[h.link.index()] * h.link_from_object));
+            htr[k].extend(t.iter().map(|x| *x as f32));
+            hro[k].extend(r.iter().map(|x| *x as f32));
+        }
+    }
+    let mut samplers = Vec::new();
+    let mut channels = Vec::new();
+    let targets = link_nodes
+        .iter()
+        .copied()
+        .zip(tr.into_iter().zip(ro))
+        .chain(
+            problem
+                .holds
+                .iter()
+                .map(|h| object_node[h.object.index()])
+                .zip(htr.into_iter().zip(hro)),
+        );
+    for (node_index, (t, r)) in targets {
+        let ta = b.floats(&t, "VEC3", 3, None, false);
+        let ra = b.floats(&r, "VEC4", 4, None, false);
+        samplers.push(json!({"input": input, "output": ta, "interpolation": "LINEAR"}));
+        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "translation"}}));
+        samplers.push(json!({"input": input, "output": ra, "interpolation": "LINEAR"}));
+        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "rotation"}}));
+    }
+    json!({"name": problem.name, "samplers": samplers, "channels": channels})
+}
 
-    // The animation.
-    let mut animations = Vec::new();
-    if !frames.is_empty() {
-        // glTF wants strictly increasing input times; two frames a hair apart in time can round
-        // to the same 32-bit float, so such a frame is moved to the next float (< 1 µs).
-        let mut times: Vec<f32> = frame_times.iter().map(|t| *t as f32).collect();
-        for k in 1..times.len() {
-            if times[k] <= times[k - 1] {
-                times[k] = f32::from_bits(times[k - 1].to_bits() + 1);
-            }
-        }
-        let input = b.floats(&times, "SCALAR", 1, None, true);
-        let n_links = fig.links().len();
-        let mut tr: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 3); n_links];
-        let mut ro: Vec<Vec<f32>> = vec![Vec::with_capacity(frames.len() * 4); n_links];
-        let mut htr: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
-        let mut hro: Vec<Vec<f32>> = vec![Vec::new(); problem.holds.len()];
-        for c in &frames {
-            forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
-            for i in 0..n_links {
-                let (t, r) = to_y_up(&data.world_from_link[i]);
-                tr[i].extend(t.iter().map(|x| *x as f32));
-                ro[i].extend(r.iter().map(|x| *x as f32));
-            }
-            for (k, h) in problem.holds.iter().enumerate() {
-                let (t, r) = to_y_up(&(data.world_from_link[h.link.index()] * h.link_from_object));
-                htr[k].extend(t.iter().map(|x| *x as f32));
-                hro[k].extend(r.iter().map(|x| *x as f32));
-            }
-        }
-        let mut samplers = Vec::new();
-        let mut channels = Vec::new();
-        let targets: Vec<(usize, Vec<f32>, Vec<f32>)> = (0..n_links)
-            .map(|i| {
-                (
-                    link_nodes[i],
-                    std::mem::take(&mut tr[i]),
-                    std::mem::take(&mut ro[i]),
-                )
-            })
-            .chain(problem.holds.iter().enumerate().map(|(k, h)| {
-                (
-                    object_node[h.object.index()],
-                    std::mem::take(&mut htr[k]),
-                    std::mem::take(&mut hro[k]),
-                )
-            }))
-            .collect();
-        for (node_index, t, r) in targets {
-            let ta = b.floats(&t, "VEC3", 3, None, false);
-            let ra = b.floats(&r, "VEC4", 4, None, false);
-            samplers.push(json!({"input": input, "output": ta, "interpolation": "LINEAR"}));
-            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "translation"}}));
-            samplers.push(json!({"input": input, "output": ra, "interpolation": "LINEAR"}));
-            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "rotation"}}));
-        }
-        animations.push(json!({"name": problem.name, "samplers": samplers, "channels": channels}));
-    }
-
-    while b.bin.len() % 4 != 0 {
-        b.bin.push(0);
-    }
-    let mut root = json!({
-        "asset": {"version": "2.0", "generator": concat!("manikin ", env!("CARGO_PKG_VERSION"))},
-        "scene": 0,
-        "scenes": [{"name": problem.name, "nodes": [0, figure_index]}],
-        "nodes": nodes,
-        "meshes": b.meshes,
-        "materials": materials,
-        "accessors": b.accessors,
-        "bufferViews": b.views,
-        "buffers": [{"byteLength": b.bin.len()}],
-    });
-    if !animations.is_empty() {
-        root["animations"] = json!(animations);
-    }
-    let mut js = serde_json::to_vec(&root).unwrap_or_default();
+/// The GLB container: header, the JSON chunk padded with spaces, the binary chunk.
+fn container(root: &Value, bin: &[u8]) -> Vec<u8> {
+    let mut js = serde_json::to_vec(root).unwrap_or_default();
     while js.len() % 4 != 0 {
         js.push(b' ');
     }
-    let total = 12 + 8 + js.len() + 8 + b.bin.len();
+    let total = 12 + 8 + js.len() + 8 + bin.len();
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -311,8 +353,8 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
     out.extend_from_slice(&(js.len() as u32).to_le_bytes());
     out.extend_from_slice(b"JSON");
     out.extend_from_slice(&js);
-    out.extend_from_slice(&(b.bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
     out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&b.bin);
+    out.extend_from_slice(bin);
     out
 }

@@ -66,6 +66,7 @@ impl Default for BodyParameters {
     }
 }
 
+#[derive(Clone, Copy)]
 struct Seg {
     length: f64,
     mass: f64,
@@ -103,26 +104,70 @@ fn capsule_z(z0: f64, z1: f64, radius: f64) -> Shape {
     }
 }
 
-/// Checks the body parameters: positive, finite, and within a range the tables describe.
-pub fn validate_body(body: &BodyParameters) -> Result<(), String> {
-    if !(body.stature_m.is_finite() && (0.5..=2.5).contains(&body.stature_m)) {
-        return Err(format!(
-            "stature_m = {} is outside the 0.5 to 2.5 m the anthropometric tables can be scaled to",
-            body.stature_m
-        ));
-    }
-    if !(body.mass_kg.is_finite() && (10.0..=300.0).contains(&body.mass_kg)) {
-        return Err(format!(
-            "mass_kg = {} is outside the 10 to 300 kg the anthropometric tables can be scaled to",
-            body.mass_kg
-        ));
-    }
-    Ok(())
+/// The stature (m) and mass (kg) ranges the anthropometric tables are scaled over: from a
+/// small child to beyond the largest adults of the surveys; outside them the segment fractions
+/// of de Leva (1996) and Drillis & Contini (1966) describe no body.
+pub const STATURE_RANGE_M: (f64, f64) = (0.5, 2.5);
+/// See [`STATURE_RANGE_M`].
+pub const MASS_RANGE_KG: (f64, f64) = (10.0, 300.0);
+
+/// Checks the body parameters: finite, and within the ranges the tables describe.
+pub fn validate_body(body: &BodyParameters) -> Result<(), ModelError> {
+    let within = |parameter, value: f64, (min, max): (f64, f64), unit| {
+        if value.is_finite() && (min..=max).contains(&value) {
+            Ok(())
+        } else {
+            Err(ModelError::BadBody {
+                parameter,
+                value,
+                min,
+                max,
+                unit,
+            })
+        }
+    };
+    within("stature_m", body.stature_m, STATURE_RANGE_M, "m")?;
+    within("mass_kg", body.mass_kg, MASS_RANGE_KG, "kg")
 }
 
-/// Builds the default human of DESIGN 4 for these body parameters.
+/// Builds the default human of DESIGN 4 for these body parameters: the segments' dimensions
+/// from the tables, the pelvis as root, the spine and head, the arms, the legs, the postures.
 pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
-    validate_body(body).map_err(ModelError::BadBody)?;
+    validate_body(body)?;
+    let d = dims(body);
+    let mut b = pelvis(&d);
+    b.standing_height(d.standing).body(*body);
+    trunk(&mut b, &d)?;
+    arms(&mut b, &d)?;
+    legs(&mut b, &d)?;
+    postures(&mut b);
+    b.build()
+}
+
+/// The dimensions of every segment of a body, scaled from the tables (see [`build_human`]).
+#[derive(Clone, Copy)]
+struct Dims {
+    /// Stature (m).
+    h: f64,
+    head: Seg,
+    ut: Seg,
+    mt: Seg,
+    lt: Seg,
+    ua: Seg,
+    fa: Seg,
+    hand: Seg,
+    th: Seg,
+    sh: Seg,
+    ft: Seg,
+    /// Height of the ankle joint (m).
+    ankle_h: f64,
+    /// Length of the neck, from the thorax's top to the head segment (m).
+    neck: f64,
+    /// Height of the hip joints when standing (m).
+    standing: f64,
+}
+
+fn dims(body: &BodyParameters) -> Dims {
     let h = body.stature_m;
     let si = match body.sex {
         Sex::Male => 0,
@@ -156,12 +201,30 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
     let neck =
         h - (ankle_h + sh.length + th.length + lt.length + mt.length + ut.length + head.length);
     let standing = ankle_h + sh.length + th.length;
+    Dims {
+        h,
+        head,
+        ut,
+        mt,
+        lt,
+        ua,
+        fa,
+        hand,
+        th,
+        sh,
+        ft,
+        ankle_h,
+        neck,
+        standing,
+    }
+}
 
+/// The root: the pelvis.
+fn pelvis(d: &Dims) -> FigureBuilder {
+    let Dims { h, lt, .. } = *d;
     let z = |x: f64| Vec3::new(0.0, 0.0, x);
-    let (x_ax, y_ax, z_ax) = (Vec3::X, Vec3::Y, Vec3::Z);
-
     // Pelvis (root): lower trunk, MIDH to OMPH; CoM 61.15 % (m) of the length down from OMPH.
-    let mut b = FigureBuilder::new(
+    FigureBuilder::new(
         "human",
         "pelvis",
         lt.mass,
@@ -175,9 +238,22 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
             0.125 * h,
         )],
         z(lt.length),
-    );
-    b.standing_height(standing).body(*body);
+    )
+}
 
+/// The spine (abdomen, thorax) and the head.
+fn trunk(b: &mut FigureBuilder, d: &Dims) -> Result<(), ModelError> {
+    let Dims {
+        h,
+        head,
+        ut,
+        mt,
+        lt,
+        neck,
+        ..
+    } = *d;
+    let z = |x: f64| Vec3::new(0.0, 0.0, x);
+    let (x_ax, y_ax, z_ax) = (Vec3::X, Vec3::Y, Vec3::Z);
     let mut add = |spec: LinkSpec| b.link(spec).map(|_| ());
     add(LinkSpec {
         name: "abdomen".into(),
@@ -246,6 +322,23 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
         tip_m: z(neck + head.length),
     })?;
 
+    Ok(())
+}
+
+/// Both arms: clavicle, upper arm, forearm, hand. Over 100 lines because it is a table: four
+/// links a side, each with its DOFs, ranges and shapes next to the sources of their numbers.
+fn arms(b: &mut FigureBuilder, d: &Dims) -> Result<(), ModelError> {
+    let Dims {
+        h,
+        ut,
+        ua,
+        fa,
+        hand,
+        ..
+    } = *d;
+    let z = |x: f64| Vec3::new(0.0, 0.0, x);
+    let (x_ax, y_ax, z_ax) = (Vec3::X, Vec3::Y, Vec3::Z);
+    let mut add = |spec: LinkSpec| b.link(spec).map(|_| ());
     for (side, s) in [("l", 1.0), ("r", -1.0)] {
         let n = |base: &str| format!("{base}_{side}");
         let sc = Vec3::new(0.012 * h, s * 0.02 * h, ut.length);
@@ -350,6 +443,22 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
             tip_m: z(-hand.length),
         })?;
     }
+    Ok(())
+}
+
+/// Both legs: thigh, shank, foot.
+fn legs(b: &mut FigureBuilder, d: &Dims) -> Result<(), ModelError> {
+    let Dims {
+        h,
+        th,
+        sh,
+        ft,
+        ankle_h,
+        ..
+    } = *d;
+    let z = |x: f64| Vec3::new(0.0, 0.0, x);
+    let (x_ax, y_ax, z_ax) = (Vec3::X, Vec3::Y, Vec3::Z);
+    let mut add = |spec: LinkSpec| b.link(spec).map(|_| ());
     for (side, s) in [("l", 1.0), ("r", -1.0)] {
         let n = |base: &str| format!("{base}_{side}");
         let r_th = capsule_radius_for_volume(th.length, th.volume);
@@ -422,6 +531,11 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
             tip_m: Vec3::new(toe, 0.0, -ankle_h),
         })?;
     }
+    Ok(())
+}
+
+/// The named postures.
+fn postures(b: &mut FigureBuilder) {
     let d = |x: f64| x.to_radians();
     b.posture("zero", &[]);
     b.posture(
@@ -467,5 +581,4 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
             ("elbow_r_flexion", d(80.0)),
         ],
     );
-    b.build()
 }

@@ -165,9 +165,20 @@ pub enum ModelError {
         /// Upper limit (deg).
         upper_deg: f64,
     },
-    /// Body parameters outside what the anthropometric tables describe.
-    #[error("{0}")]
-    BadBody(String),
+    /// A body parameter outside what the anthropometric tables describe.
+    #[error("{parameter} = {value} is outside the {min} to {max} {unit} the anthropometric tables can be scaled to")]
+    BadBody {
+        /// The parameter (`stature_m`, `mass_kg`).
+        parameter: &'static str,
+        /// The value given.
+        value: f64,
+        /// The smallest value the tables scale to.
+        min: f64,
+        /// The largest.
+        max: f64,
+        /// The unit of the three.
+        unit: &'static str,
+    },
     /// A figure with no links.
     #[error("a figure needs a root link")]
     NoRoot,

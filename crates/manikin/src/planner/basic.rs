@@ -117,12 +117,48 @@ fn axes_of(pb: &GroupProblem, with_t: bool) -> Vec<Axis> {
     axes
 }
 
+/// The group's level of the chain from the search's waypoints: the path densified to a third
+/// of a lattice step, parameterized by its normalized arc length in the lattice's metric
+/// (cspace's, each axis weight 1); a path of no length is its start, held.
+fn level_of(
+    pb: &GroupProblem,
+    axes: &[Axis],
+    waypoints: &[Vec<f64>],
+    max_step: &[f64],
+    [start, goal]: [&Vec<f64>; 2],
+) -> Level {
+    let with_t = pb.chain.moves(pb.below);
+    let off = with_t as usize;
+    let mut dense = search::densify(axes, waypoints, max_step);
+    if dense.len() < 2 {
+        dense = vec![start.clone(), goal.clone()];
+    }
+    let metric: Vec<(AxisKind, f64)> = axes.iter().map(|a| (a.kind, a.weight)).collect();
+    let u = match arc_lengths(&metric, &dense) {
+        Some(u) => u,
+        None => {
+            let n = dense.len().max(2) - 1;
+            dense.resize(n + 1, dense[0].clone());
+            (0..=n).map(|i| i as f64 / n as f64).collect()
+        }
+    };
+    Level::Group {
+        dofs: pb.dofs.to_vec(),
+        t: dense
+            .iter()
+            .map(|p| if with_t { p[0] } else { 0.0 })
+            .collect(),
+        q: dense.iter().map(|p| p[off..].to_vec()).collect(),
+        u,
+        below: pb.below,
+    }
+}
+
 /// Plans one group.
 pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
     let t0 = Instant::now();
     let with_t = pb.chain.moves(pb.below);
     let axes = axes_of(pb, with_t);
-    let off = with_t as usize;
     let point_of = |c: &Config, t: f64| {
         let mut p = Vec::with_capacity(axes.len());
         if with_t {
@@ -204,34 +240,170 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
         stats: stats.clone(),
         time_s: t0.elapsed().as_secs_f64(),
     })?;
-    let mut dense = search::densify(&axes, &waypoints, &max_step);
-    if dense.len() < 2 {
-        dense = vec![start.clone(), goal.clone()];
-    }
-    // Normalized arc length in the lattice's metric (cspace's, each axis weight 1).
-    let metric: Vec<(AxisKind, f64)> = axes.iter().map(|a| (a.kind, a.weight)).collect();
-    let u = match arc_lengths(&metric, &dense) {
-        Some(u) => u,
-        None => {
-            let n = dense.len().max(2) - 1;
-            dense.resize(n + 1, dense[0].clone());
-            (0..=n).map(|i| i as f64 / n as f64).collect()
-        }
-    };
-    let level = Level::Group {
-        dofs: pb.dofs.to_vec(),
-        t: dense
-            .iter()
-            .map(|p| if with_t { p[0] } else { 0.0 })
-            .collect(),
-        q: dense.iter().map(|p| p[off..].to_vec()).collect(),
-        u,
-        below: pb.below,
-    };
+    let level = level_of(pb, &axes, &waypoints, &max_step, [&start, &goal]);
     Ok(GroupOutcome {
         level,
         stats,
         margin_m: margin,
         time_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Held;
+    use crate::geometry::{Shape, Transform, Vec3};
+    use crate::ids::ObjectId;
+    use crate::kinematics::{forward_kinematics, KinematicsData};
+    use crate::model::{build_human, BodyParameters, Sex};
+    use crate::planner::problem::Problem;
+    use crate::planner::sequential::{group_stage, BranchTry};
+    use crate::planner::settings::StrengthWeights;
+    use crate::scene::{Floor, Scene, SceneObject};
+    use crate::strength::StrengthModel;
+
+    fn block(name: &str, half: [f64; 3], at: [f64; 3], holdable: bool) -> SceneObject {
+        SceneObject {
+            name: name.into(),
+            shape: Shape::Box {
+                center: [0.0; 3],
+                half_extents: half,
+                rotation: [0.0, 0.0, 0.0, 1.0],
+            },
+            world_from_object: Transform::from_translation(Vec3::from_array(at)),
+            holdable,
+            mass_kg: 2.0,
+            allowed_links: Vec::new(),
+        }
+    }
+
+    /// The cell test and the cell rating of a group whose stage uses every rule (scene,
+    /// self-collision, a held object, strict look-ahead, strength enforced and rated): after the
+    /// workspace is made, checking and rating cells allocates nothing (DESIGN 12).
+    #[test]
+    fn a_cell_check_and_its_rating_allocate_nothing() {
+        let body = BodyParameters {
+            stature_m: 1.75,
+            mass_kg: 75.0,
+            sex: Sex::Male,
+        };
+        let figure = build_human(&body).expect("the default human builds");
+        let rest = figure.posture("rest").expect("a rest posture").q.clone();
+        let root = figure.standing_root(0.0, 0.0, 0.0);
+        let start = Config { root, q: rest };
+        let mut goal = start.clone();
+        for (dof, deg) in [("shoulder_r_flexion", 60.0), ("elbow_r_flexion", 40.0)] {
+            let d = figure.dof_by_name(dof).expect("a DOF of the human");
+            goal.q[d.index()] = f64::to_radians(deg);
+        }
+        // A can in the left hand, a block in front of the right shoulder, the floor.
+        let mut data = KinematicsData::new(&figure);
+        forward_kinematics(&figure, &start.root.transform(), &start.q, &mut data);
+        let hand = figure.link_by_name("hand_l").expect("a left hand");
+        let at = data.world_from_link[hand.index()].translation;
+        let scene = Scene {
+            objects: vec![
+                block("can", [0.03, 0.03, 0.06], at.to_array(), true),
+                block("shelf", [0.05, 0.1, 0.05], [0.25, -0.2, 1.35], false),
+            ],
+            floor: Some(Floor {
+                height_m: 0.0,
+                allowed_links: vec!["foot_l".into(), "foot_r".into()],
+            }),
+        };
+        let holds = vec![Held {
+            object: ObjectId::from_index(0),
+            link: hand,
+            link_from_object: data.world_from_link[hand.index()].inverse()
+                * scene.objects[0].world_from_object,
+        }];
+        let model = StrengthModel::default_human(&figure, body.sex, 75.0, 1.75, 50.0);
+        let problem = Problem::new("alloc", figure, scene, holds, start, goal)
+            .expect("a valid problem")
+            .with_strength(model);
+        let settings = Settings {
+            strength: StrengthWeights {
+                enforce: true,
+                work_weight: 1.0,
+                comfort_weight: 1.0,
+                fatigue_weight: 1.0,
+            },
+            ..Settings::default()
+        };
+        let grouping = &problem.grouping;
+        let order = grouping.planned_groups();
+        let branch = grouping
+            .branches
+            .iter()
+            .find(|b| b.planned && b.name.ends_with("_r"))
+            .expect("the right arm's branch is planned");
+        let shoulder = problem.figure.dof_by_name("shoulder_r_flexion");
+        let gi = branch
+            .groups
+            .iter()
+            .position(|g| shoulder.is_some_and(|d| grouping.group(*g).dofs.contains(&d)))
+            .expect("a group of the right shoulder");
+        assert!(
+            gi + 1 < branch.groups.len(),
+            "the strict look-ahead needs a later group"
+        );
+        let how = BranchTry {
+            attempt: 3,
+            weight: 20.0,
+            strict: true,
+        };
+        let stage = group_stage(&problem, &settings, branch, gi, &order, how);
+        assert!(!stage.lookahead.is_empty() && !stage.lookahead_strict.is_empty());
+        assert!(stage.strength.is_some());
+        let chain = Chain::new(problem.start.root, None);
+        let group = grouping.group(branch.groups[gi]);
+        let pb = GroupProblem {
+            figure: &problem.figure,
+            chain: &chain,
+            below: 0,
+            dofs: &group.dofs,
+            stage: &stage,
+            start: &problem.start,
+            goal: &problem.goal,
+            settings: &settings,
+            limits: Limits {
+                deadline: None,
+                max_nodes: u64::MAX,
+            },
+        };
+        let axes = axes_of(&pb, false);
+        let mut ws = Workspace::new(pb.figure, pb.start);
+        // Points across the group's lattice, some free and some not.
+        let points: Vec<Vec<f64>> = (0..200)
+            .map(|k| {
+                axes.iter()
+                    .enumerate()
+                    .map(|(i, a)| {
+                        let f = ((k * (2 * i + 3)) % 17) as f64 / 16.0;
+                        a.lower + f * (a.upper - a.lower)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut free = 0;
+        let mut rated = 0.0;
+        let info = allocation_counter::measure(|| {
+            for p in &points {
+                set_workspace(&pb, false, p, &mut ws);
+                free += stage.free_with_strength(&mut ws, 0.01) as usize;
+                rated += stage.lookahead_rate(&ws.data);
+                if let Some(st) = &stage.strength {
+                    rated += st.rate(pb.figure, &mut ws);
+                }
+            }
+        });
+        assert_eq!(
+            info.count_total, 0,
+            "{} allocations in 200 cells",
+            info.count_total
+        );
+        assert!(free > 0 && free < points.len(), "{free} of 200 cells free");
+        assert!(rated > 0.0);
+    }
 }

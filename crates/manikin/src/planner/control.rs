@@ -21,10 +21,10 @@ use super::playback;
 use super::problem::Problem;
 use super::result::{PlanResult, PlanStats, PlanStatus, Progress};
 use super::search::{Limits, SearchFailure, SearchStats};
-use super::sequential::{plan_branch, stage_stats, BranchTry};
+use super::sequential::{plan_branch, stage_stats, BranchFailure, BranchTry};
 use super::settings::Settings;
 use super::stage::Stage;
-use crate::cspace::Config;
+use crate::cspace::{Branch, Config};
 use crate::ids::{DofId, GroupId, LinkId};
 
 /// The look-ahead weights a branch is tried with, in turn, when one of its groups finds no path:
@@ -245,6 +245,93 @@ fn planar_path(
     Ok(Some(p.samples))
 }
 
+/// What every stage of one plan shares.
+struct Run<'a> {
+    problem: &'a Problem,
+    settings: &'a Settings,
+    /// The search budget of each stage.
+    limits: Limits,
+    /// When the whole plan's budget ends.
+    deadline: Instant,
+    progress: &'a Progress,
+}
+
+/// A branch planned by the Sequential algorithm with the look-ahead weights of
+/// LOOKAHEAD_LADDER in turn until every group finds a path (backtracking between groups,
+/// DESIGN 13): the report's rule first. Its levels are pushed onto `chain` and its groups'
+/// statistics onto `stats`, failed tries included; returns the chain's new top level, or the
+/// last try's failure once the ladder or the time is spent.
+fn branch_tries(
+    run: &Run,
+    chain: &mut Chain,
+    branch: &Branch,
+    order: &[GroupId],
+    below: usize,
+    stats: &mut PlanStats,
+) -> Result<usize, Box<BranchFailure>> {
+    for (attempt, &(weight, strict)) in LOOKAHEAD_LADDER.iter().enumerate() {
+        let how = BranchTry {
+            attempt,
+            weight,
+            strict,
+        };
+        match plan_branch(
+            run.problem,
+            run.settings,
+            chain,
+            branch,
+            order,
+            below,
+            how,
+            run.limits,
+            run.progress,
+        ) {
+            Ok((levels, mut st)) => {
+                st.iter_mut().for_each(|x| x.attempt = attempt);
+                stats.groups.extend(st);
+                let mut top = below;
+                for l in levels {
+                    top = chain.push(l);
+                }
+                return Ok(top);
+            }
+            Err(mut f) => {
+                f.stats.iter_mut().for_each(|x| x.attempt = attempt);
+                stats.groups.extend(std::mem::take(&mut f.stats));
+                if attempt + 1 == LOOKAHEAD_LADDER.len() || Instant::now() > run.deadline {
+                    return Err(f);
+                }
+            }
+        }
+    }
+    unreachable!("LOOKAHEAD_LADDER is not empty")
+}
+
+/// The plan's totals: cells and checks over every stage, and the DOFs that move (the root's
+/// three when it walks).
+fn totals(stats: &mut PlanStats, problem: &Problem, root_moves: bool) {
+    stats.cells_evaluated = stats
+        .planar
+        .iter()
+        .chain(&stats.groups)
+        .map(|s| s.cells_evaluated)
+        .sum();
+    stats.collision_checks = stats
+        .planar
+        .iter()
+        .chain(&stats.groups)
+        .map(|s| s.collision_checks)
+        .sum();
+    stats.dofs_moved = problem
+        .start
+        .q
+        .iter()
+        .zip(&problem.goal.q)
+        .filter(|(a, b)| (*a - *b).abs() > 1e-9)
+        .count()
+        + if root_moves { 3 } else { 0 };
+}
+
 /// [`plan`], reporting each stage to `progress` as it starts and ends.
 pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     let t0 = Instant::now();
@@ -256,6 +343,13 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     let (start, goal) = (&problem.start, &problem.goal);
     let grouping = &problem.grouping;
     let mut stats = PlanStats::default();
+    let run = Run {
+        problem,
+        settings,
+        limits,
+        deadline,
+        progress,
+    };
 
     // With strength enforced, the start and goal themselves must be within capacity.
     if settings.strength.enforce {
@@ -280,46 +374,18 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     for (bi, b) in grouping.order.iter().enumerate() {
         let branch = &grouping.branches[b.index()];
         let branch_below = below;
-        // The branch, planned with the look-ahead weights of LOOKAHEAD_LADDER in turn until every
-        // group finds a path (backtracking between groups, DESIGN 13): the report's rule first.
-        let levels_before = chain.levels.len();
-        let mut attempt = 0;
-        loop {
-            let (weight, strict) = LOOKAHEAD_LADDER[attempt];
-            let how = BranchTry {
-                attempt,
-                weight,
-                strict,
-            };
-            match plan_branch(
-                problem, settings, &chain, branch, &order, below, how, limits, progress,
-            ) {
-                Ok((levels, mut st)) => {
-                    st.iter_mut().for_each(|x| x.attempt = attempt);
-                    stats.groups.extend(st);
-                    for l in levels {
-                        below = chain.push(l);
-                    }
-                    break;
+        below = match branch_tries(&run, &mut chain, branch, &order, below, &mut stats) {
+            Ok(top) => top,
+            Err(f) => {
+                let reason = f.failure.reason;
+                if let (Some(d), false) =
+                    (f.strength_dof, matches!(reason, SearchFailure::OutOfTime))
+                {
+                    return strength_failure(problem, &f.group, d, None, stats, t0);
                 }
-                Err(f) => {
-                    let mut st = f.stats;
-                    st.iter_mut().for_each(|x| x.attempt = attempt);
-                    stats.groups.extend(st);
-                    attempt += 1;
-                    chain.levels.truncate(levels_before);
-                    if attempt == LOOKAHEAD_LADDER.len() || Instant::now() > deadline {
-                        let reason = f.failure.reason;
-                        if let (Some(d), false) =
-                            (f.strength_dof, matches!(reason, SearchFailure::OutOfTime))
-                        {
-                            return strength_failure(problem, &f.group, d, None, stats, t0);
-                        }
-                        return no_path(&f.group, reason, &f.failure.stats, stats, t0);
-                    }
-                }
+                return no_path(&f.group, reason, &f.failure.stats, stats, t0);
             }
-        }
+        };
         // FREEANGLES_i for every branch after b0 and before the last: its values along its
         // last group's path, uniform in s_i, with t_{i,1}.
         if bi > 0 && bi + 1 < grouping.order.len() {
@@ -334,25 +400,7 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
         }
     }
     stats.compute_time_s = t0.elapsed().as_secs_f64();
-    stats.cells_evaluated = stats
-        .planar
-        .iter()
-        .chain(&stats.groups)
-        .map(|s| s.cells_evaluated)
-        .sum();
-    stats.collision_checks = stats
-        .planar
-        .iter()
-        .chain(&stats.groups)
-        .map(|s| s.collision_checks)
-        .sum();
-    stats.dofs_moved = start
-        .q
-        .iter()
-        .zip(&goal.q)
-        .filter(|(a, b)| (*a - *b).abs() > 1e-9)
-        .count()
-        + if root_moves { 3 } else { 0 };
+    totals(&mut stats, problem, root_moves);
 
     // Playback.
     let t1 = Instant::now();

@@ -9,6 +9,7 @@ use super::problem::Problem;
 use super::result::{Motion, PlanStats};
 use super::settings::Settings;
 use crate::cspace::{Config, FRAME_STEP, VALIDATION_STEP};
+use crate::ids::{DofId, LinkId};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 
 /// Most frames played back.
@@ -44,28 +45,49 @@ pub fn play(
     top: usize,
     stats: &mut PlanStats,
 ) -> Motion {
-    let fig = &problem.figure;
-    let world = problem.world();
-    let start = &problem.start;
-    let frames = settings.playback_frames;
-    // Frames where the path needs them: start uniform in the top level's parameter, then split
-    // every interval over one FRAME_STEP (the largest joint or heading change, the root
-    // displacement), until none is or MAX_FRAMES is reached. The chain's speed varies a lot
-    // along that parameter, so uniform frames would waste most of them.
+    let frames = frames_of(
+        |p, c| chain.evaluate(top, p, c),
+        &problem.start,
+        settings.playback_frames,
+    );
+    let v = verify(problem, &frames);
+    // Each sample checks every link (against the scene and the other links).
+    stats.collision_checks += problem.figure.links().len() as u64 * v.samples;
+    let (duration, times_s) = times_of(&frames);
+    Motion {
+        frame_time_s: duration / (frames.len().max(2) - 1) as f64,
+        times_s,
+        frames,
+        clearance_m: v.clearance_m,
+        torque_nm: v.torque_nm,
+        utilization: v.utilization,
+        verified: v.first_contact.is_none(),
+        first_contact: v.first_contact,
+    }
+}
+
+/// Frames where the path needs them: `n` uniform in the top level's parameter, then every
+/// interval over one FRAME_STEP (the largest joint or heading change, the root displacement)
+/// split in two, until none is or MAX_FRAMES is reached. The chain's speed varies a lot along
+/// that parameter, so uniform frames would waste most of them. `evaluate(p, cfg)` sets `cfg`
+/// to the path at parameter `p`, from `start`.
+fn frames_of(evaluate: impl Fn(f64, &mut Config), start: &Config, n: usize) -> Vec<Config> {
     let at = |p: f64| {
         let mut c = start.clone();
-        chain.evaluate(top, p, &mut c);
+        evaluate(p, &mut c);
         c
     };
-    let steps = |a: &Config, b: &Config| FRAME_STEP.steps(a, b);
-    let n0 = frames.max(2);
+    let n0 = n.max(2);
     let mut params: Vec<f64> = (0..n0).map(|k| k as f64 / (n0 - 1) as f64).collect();
     let mut out: Vec<Config> = params.iter().map(|p| at(*p)).collect();
     loop {
-        let split: Vec<bool> = out.windows(2).map(|w| steps(&w[0], &w[1]) > 1.0).collect();
+        let split: Vec<bool> = out
+            .windows(2)
+            .map(|w| FRAME_STEP.steps(&w[0], &w[1]) > 1.0)
+            .collect();
         let extra = split.iter().filter(|x| **x).count();
         if extra == 0 || out.len() + extra > MAX_FRAMES {
-            break;
+            return out;
         }
         let mut p2 = Vec::with_capacity(params.len() + extra);
         let mut o2 = Vec::with_capacity(params.len() + extra);
@@ -83,9 +105,31 @@ pub fn play(
         params = p2;
         out = o2;
     }
-    // Verification: every frame, and between consecutive frames as many evenly spaced points
-    // as path validation checks (VALIDATION_STEP), exact, margin 0, frames spread over the
-    // worker threads (results gathered in frame order).
+}
+
+/// What the verification of the frames found.
+struct Verification {
+    /// The first contact (frame index, fractional between frames), described.
+    first_contact: Option<(f64, String)>,
+    /// Per frame, the least exact distance to the scene (m).
+    clearance_m: Vec<f64>,
+    /// Per frame and DOF, the torque the posture and loads require (N m).
+    torque_nm: Vec<Vec<f64>>,
+    /// Per frame and DOF, that torque over the capacity.
+    utilization: Vec<Vec<Option<f64>>>,
+    /// Postures checked: the frames and the points between them.
+    samples: u64,
+}
+
+/// A frame's first contact, its clearance, its torques, and the points checked after it.
+type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>, u64);
+
+/// Verification: every frame, and between consecutive frames as many evenly spaced points as
+/// path validation checks (VALIDATION_STEP), exact, margin 0, frames spread over the worker
+/// threads (results gathered in frame order); with each frame's clearance and torques.
+fn verify(problem: &Problem, out: &[Config]) -> Verification {
+    use rayon::prelude::*;
+    let (fig, world) = (&problem.figure, problem.world());
     let describe = |at: f64, c: &crate::collision::Contact| {
         (
             at,
@@ -97,8 +141,6 @@ pub fn play(
             ),
         )
     };
-    /// A frame's first contact, its clearance, its torques, and the points checked after it.
-    type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>, u64);
     let verify_frame = |data: &mut KinematicsData, k: usize| -> FrameCheck {
         let c = &out[k];
         forward_kinematics(fig, &c.root.transform(), &c.q, data);
@@ -111,7 +153,7 @@ pub fn play(
         let clearance = (0..fig.links().len())
             .map(|i| {
                 world
-                    .link_clearance(crate::ids::LinkId::from_index(i), &data.world_from_link[i])
+                    .link_clearance(LinkId::from_index(i), &data.world_from_link[i])
                     .0
             })
             .fold(f64::INFINITY, f64::min);
@@ -135,31 +177,36 @@ pub fn play(
         }
         (found, clearance, tau, between)
     };
-    use rayon::prelude::*;
     let per_frame: Vec<FrameCheck> = (0..out.len())
         .into_par_iter()
         .map_init(|| KinematicsData::new(fig), |data, k| verify_frame(data, k))
         .collect();
-    let first_contact = per_frame.iter().find_map(|(f, _, _, _)| f.clone());
-    let clearance: Vec<f64> = per_frame.iter().map(|(_, c, _, _)| *c).collect();
-    let samples: u64 = out.len() as u64 + per_frame.iter().map(|x| x.3).sum::<u64>();
     let model = &problem.strength;
-    let utilization: Vec<Vec<Option<f64>>> = per_frame
-        .iter()
-        .zip(&out)
-        .map(|((_, _, tau, _), c)| {
-            tau.iter()
-                .enumerate()
-                .map(|(d, t)| model.utilization(crate::ids::DofId::from_index(d), c.q[d], *t))
-                .collect()
-        })
-        .collect();
-    let torque_nm: Vec<Vec<f64>> = per_frame.into_iter().map(|(_, _, t, _)| t).collect();
-    // Each sample checks every link (against the scene and the other links).
-    stats.collision_checks += fig.links().len() as u64 * samples;
-    // Timing: the joint that travels furthest moves at JOINT_SPEED_RAD_S, the root walks at
-    // WALK_SPEED_M_S, whichever takes longer; frames are evenly spaced in time.
-    let mut travel = vec![0.0; fig.dofs().len()];
+    Verification {
+        first_contact: per_frame.iter().find_map(|(f, _, _, _)| f.clone()),
+        clearance_m: per_frame.iter().map(|(_, c, _, _)| *c).collect(),
+        samples: out.len() as u64 + per_frame.iter().map(|x| x.3).sum::<u64>(),
+        utilization: per_frame
+            .iter()
+            .zip(out)
+            .map(|((_, _, tau, _), c)| {
+                tau.iter()
+                    .enumerate()
+                    .map(|(d, t)| model.utilization(DofId::from_index(d), c.q[d], *t))
+                    .collect()
+            })
+            .collect(),
+        torque_nm: per_frame.into_iter().map(|(_, _, t, _)| t).collect(),
+    }
+}
+
+/// The motion's duration and each frame's time. The duration: the joint that travels furthest moves at
+/// JOINT_SPEED_RAD_S, the root walks at WALK_SPEED_M_S, whichever takes longer, at least
+/// MIN_DURATION_S. Each frame's time is in proportion to the path covered so far (in frame
+/// steps), so that the figure moves at an even pace whatever the spacing of the frames.
+fn times_of(out: &[Config]) -> (f64, Vec<f64>) {
+    let dofs = out.first().map_or(0, |c| c.q.len());
+    let mut travel = vec![0.0; dofs];
     let mut walk = 0.0;
     for w in out.windows(2) {
         for (t, (a, b)) in travel.iter_mut().zip(w[0].q.iter().zip(&w[1].q)) {
@@ -171,22 +218,10 @@ pub fn play(
     let duration = (longest / JOINT_SPEED_RAD_S)
         .max(walk / WALK_SPEED_M_S)
         .max(MIN_DURATION_S);
-    // Each frame's time in proportion to the path covered so far (in frame steps), so that the
-    // figure moves at an even pace whatever the spacing of the frames.
     let mut cum = vec![0.0];
     for w in out.windows(2) {
-        cum.push(cum[cum.len() - 1] + steps(&w[0], &w[1]).max(1e-9));
+        cum.push(cum[cum.len() - 1] + FRAME_STEP.steps(&w[0], &w[1]).max(1e-9));
     }
     let total = cum[cum.len() - 1].max(1e-12);
-    let times_s: Vec<f64> = cum.iter().map(|c| duration * c / total).collect();
-    Motion {
-        frame_time_s: duration / (out.len().max(2) - 1) as f64,
-        times_s,
-        frames: out,
-        clearance_m: clearance,
-        torque_nm,
-        utilization,
-        verified: first_contact.is_none(),
-        first_contact,
-    }
+    (duration, cum.iter().map(|c| duration * c / total).collect())
 }

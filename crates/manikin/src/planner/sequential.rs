@@ -68,7 +68,7 @@ pub fn stage_stats(
 /// The stage of group `g` of `branch`: it moves the group's links; it checks them against the
 /// links of the groups planned before it (and the links riding on the root); its look-ahead
 /// holds the links of the branch's later groups.
-fn group_stage<'a>(
+pub(super) fn group_stage<'a>(
     problem: &'a Problem,
     settings: &'a Settings,
     branch: &Branch,

@@ -1,17 +1,19 @@
 //! The start and the goal: named postures, angles by DOF name, root poses, held objects, and
 //! link targets solved by inverse kinematics to a posture free of collision where one is found.
 //!
-//! Entry points (for the task module): [`end_of`], [`solve_targets`], [`EndIk`].
+//! Entry points (for the task module): [`ends_of`], [`Ends`], [`EndIk`].
 
-use super::spec::EndSpec;
+use super::spec::{EndSpec, TaskFile};
 use super::validate::Ctx;
 use super::TaskError;
-use crate::collision::CollisionWorld;
+use crate::collision::{CollisionWorld, Held};
 use crate::cspace::Config;
 use crate::geometry::{quat_from_rpy, Transform, Vec3};
+use crate::ids::{LinkId, ObjectId};
 use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
+use crate::scene::Scene;
 
 /// An end's inverse-kinematics problem and what the solver found.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,8 +24,81 @@ pub struct EndIk {
     pub result: IkResult,
 }
 
+/// The start and goal of a task, with the objects held and the inverse kinematics solved.
+pub(super) struct Ends {
+    pub start: Config,
+    pub goal: Config,
+    pub holds: Vec<Held>,
+    pub start_ik: Option<EndIk>,
+    pub goal_ik: Option<EndIk>,
+}
+
+/// The start and goal of `spec`: their postures and roots, then the start's targets solved with
+/// each held object allowed to touch its holder, the objects held where the start posture puts
+/// them, and the goal's targets solved with the held objects carried.
+pub(super) fn ends_of(
+    ctx: &Ctx,
+    spec: &TaskFile,
+    figure: &Figure,
+    scene: &Scene,
+) -> Result<Ends, TaskError> {
+    let mut start = end_of(ctx, "start", &spec.start, figure)?;
+    let mut goal = end_of(ctx, "goal", &spec.goal, figure)?;
+    let seed = spec.planner.seed.max(0) as u64;
+    let held_names = held_names(ctx, spec, figure, scene)?;
+    let start_ik = if spec.start.targets.is_empty() {
+        None
+    } else {
+        let mut grasp_scene = scene.clone();
+        for (o, l) in &held_names {
+            grasp_scene.objects[o.index()]
+                .allowed_links
+                .push(figure.link(*l).name.clone());
+        }
+        let world = CollisionWorld::new(figure, &grasp_scene)
+            .map_err(|e| ctx.invalid("scene", e.to_string()))?;
+        Some(solve_targets(
+            ctx,
+            "start",
+            &spec.start,
+            figure,
+            &world,
+            &mut start,
+            seed,
+        )?)
+    };
+    let mut data = KinematicsData::new(figure);
+    forward_kinematics(figure, &start.root.transform(), &start.q, &mut data);
+    let holds: Vec<Held> = held_names
+        .iter()
+        .map(|(object, link)| Held {
+            object: *object,
+            link: *link,
+            link_from_object: data.world_from_link[link.index()].inverse()
+                * scene.object(*object).world_from_object,
+        })
+        .collect();
+    let world = CollisionWorld::new(figure, scene)
+        .and_then(|w| w.with_held(holds.clone()))
+        .map_err(|e| ctx.invalid("scene", e.to_string()))?;
+    let goal_ik = if spec.goal.targets.is_empty() {
+        None
+    } else {
+        Some(solve_targets(
+            ctx, "goal", &spec.goal, figure, &world, &mut goal, seed,
+        )?)
+    };
+    Ok(Ends {
+        start,
+        goal,
+        holds,
+        start_ik,
+        goal_ik,
+    })
+}
+
 /// The configuration an end (`start` or `goal`) states, before its targets are solved.
-pub(super) fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, TaskError> {
+fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, TaskError> {
     let posture = e.posture.as_deref().unwrap_or("rest");
     let mut q = fig
         .posture(posture)
@@ -65,7 +140,7 @@ pub(super) fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<
 
 /// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
 /// free of collision in `world`; the configuration takes the solution (or the best attempt).
-pub(super) fn solve_targets(
+fn solve_targets(
     ctx: &Ctx,
     key: &str,
     end: &EndSpec,
@@ -115,12 +190,12 @@ pub(super) fn solve_targets(
 }
 
 /// The `[[holds]]`: `(object, holding link)`, each object a holdable one, held once.
-pub(super) fn held_names(
+fn held_names(
     ctx: &Ctx,
-    spec: &super::spec::TaskFile,
+    spec: &TaskFile,
     figure: &Figure,
-    scene: &crate::scene::Scene,
-) -> Result<Vec<(crate::ids::ObjectId, crate::ids::LinkId)>, TaskError> {
+    scene: &Scene,
+) -> Result<Vec<(ObjectId, LinkId)>, TaskError> {
     let mut held_names = Vec::new();
     for (i, h) in spec.holds.iter().enumerate() {
         let key = format!("holds[{i}]");

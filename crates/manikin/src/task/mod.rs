@@ -26,10 +26,8 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::collision::{CollisionWorld, Held};
 use crate::cspace::{default_grouping, BranchSpec};
-use crate::kinematics::{forward_kinematics, KinematicsData};
-use crate::model::{build_human, human, BodyParameters, Sex};
+use crate::model::{build_human, BodyParameters, Figure, ModelError, Sex};
 use crate::planner::{Problem, ProblemError, SearchMode, Settings};
 use crate::scene::SceneError;
 use spec::TaskFile;
@@ -192,7 +190,49 @@ fn parse_error(text: &str, file: &str, e: &toml::de::Error) -> TaskError {
 
 /// Validates a parsed task file and builds its problem and settings.
 fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result<Task, TaskError> {
-    // Figure.
+    let (figure, body) = figure_of(ctx, &spec)?;
+    let scene = validate::scene_of(ctx, &spec, &figure, base)?;
+    let ends = ends::ends_of(ctx, &spec, &figure, &scene)?;
+    let branches = branches_of(&spec, &figure);
+    let name = spec
+        .task
+        .name
+        .clone()
+        .unwrap_or_else(|| default_name.to_string());
+    let problem = Problem::new(&name, figure, scene, ends.holds, ends.start, ends.goal)
+        .and_then(|p| p.with_grouping(&branches, spec.grouping.order.as_deref()))
+        .map_err(|e| match e {
+            ProblemError::UnplannedDof(_) => ctx.invalid("grouping.order", e.to_string()),
+            ProblemError::Grouping(_) => ctx.invalid("grouping", e.to_string()),
+            _ => ctx.invalid("scene", e.to_string()),
+        })?;
+    let mut settings = settings_of(ctx, &spec.planner)?;
+    let strength = strength::strength_of(
+        ctx,
+        &spec.strength,
+        &problem.figure,
+        &body,
+        &problem.scene,
+        &problem.holds,
+    )?;
+    settings.strength = strength.weights;
+    settings.projection = strength.projection;
+    let problem = problem
+        .with_strength(strength.model)
+        .with_loads(strength.loads);
+    Ok(Task {
+        name,
+        description: spec.task.description.clone().unwrap_or_default(),
+        file: ctx.file.to_string(),
+        problem,
+        settings,
+        start_ik: ends.start_ik,
+        goal_ik: ends.goal_ik,
+    })
+}
+
+/// The figure of `[figure]` and its body parameters.
+fn figure_of(ctx: &Ctx, spec: &TaskFile) -> Result<(Figure, BodyParameters), TaskError> {
     if spec.figure.model != "human" {
         return Err(ctx.invalid(
             "figure.model",
@@ -217,71 +257,20 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         mass_kg: ctx.positive("figure.mass_kg", spec.figure.mass_kg)?,
         sex,
     };
-    human::validate_body(&body).map_err(|m| {
-        let key = if m.starts_with("stature") {
-            "figure.stature_m"
-        } else {
-            "figure.mass_kg"
-        };
-        ctx.invalid(key, m)
-    })?;
-    let figure = build_human(&body).map_err(|e| ctx.invalid("figure", e.to_string()))?;
-
-    let scene = validate::scene_of(ctx, &spec, &figure, base)?;
-
-    // Start and goal postures.
-    let mut start = ends::end_of(ctx, "start", &spec.start, &figure)?;
-    let mut goal = ends::end_of(ctx, "goal", &spec.goal, &figure)?;
-    let seed = spec.planner.seed.max(0) as u64;
-
-    let held_names = ends::held_names(ctx, &spec, &figure, &scene)?;
-
-    // Start targets: solved with each held object allowed to touch its holder.
-    let start_ik = if spec.start.targets.is_empty() {
-        None
-    } else {
-        let mut grasp_scene = scene.clone();
-        for (o, l) in &held_names {
-            grasp_scene.objects[o.index()]
-                .allowed_links
-                .push(figure.link(*l).name.clone());
+    let figure = build_human(&body).map_err(|e| match &e {
+        ModelError::BadBody { parameter, .. } => {
+            ctx.invalid(&format!("figure.{parameter}"), e.to_string())
         }
-        let world = CollisionWorld::new(&figure, &grasp_scene)
-            .map_err(|e| ctx.invalid("scene", e.to_string()))?;
-        Some(ends::solve_targets(
-            ctx,
-            "start",
-            &spec.start,
-            &figure,
-            &world,
-            &mut start,
-            seed,
-        )?)
-    };
-    let mut data = KinematicsData::new(&figure);
-    forward_kinematics(&figure, &start.root.transform(), &start.q, &mut data);
-    let holds: Vec<Held> = held_names
-        .iter()
-        .map(|(object, link)| Held {
-            object: *object,
-            link: *link,
-            link_from_object: data.world_from_link[link.index()].inverse()
-                * scene.object(*object).world_from_object,
-        })
-        .collect();
-    let world = CollisionWorld::new(&figure, &scene)
-        .and_then(|w| w.with_held(holds.clone()))
-        .map_err(|e| ctx.invalid("scene", e.to_string()))?;
-    let goal_ik = if spec.goal.targets.is_empty() {
-        None
-    } else {
-        Some(ends::solve_targets(
-            ctx, "goal", &spec.goal, &figure, &world, &mut goal, seed,
-        )?)
-    };
+        _ => ctx.invalid("figure", e.to_string()),
+    })?;
+    Ok((figure, body))
+}
 
-    // Grouping.
-    let mut branches: Vec<BranchSpec> = default_grouping(&figure);
+/// The branches: the figure's default grouping with the task's `[[grouping.branch]]` entries
+/// replacing branches of the same name or added after them. A DOF regrouped into a new branch
+/// leaves its old group; a branch left without groups goes.
+fn branches_of(spec: &TaskFile, figure: &Figure) -> Vec<BranchSpec> {
+    let mut branches: Vec<BranchSpec> = default_grouping(figure);
     for b in &spec.grouping.branch {
         let entry = BranchSpec {
             name: b.name.clone(),
@@ -292,7 +281,6 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
             None => branches.push(entry),
         }
     }
-    // A DOF regrouped into a new branch leaves its old group.
     for b in &spec.grouping.branch {
         let names: Vec<&String> = b.groups.iter().flatten().collect();
         for other in branches.iter_mut().filter(|x| x.name != b.name) {
@@ -303,21 +291,11 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         }
     }
     branches.retain(|b| !b.groups.is_empty());
-    let name = spec
-        .task
-        .name
-        .clone()
-        .unwrap_or_else(|| default_name.to_string());
-    let problem = Problem::new(&name, figure, scene, holds, start, goal)
-        .and_then(|p| p.with_grouping(&branches, spec.grouping.order.as_deref()))
-        .map_err(|e| match e {
-            ProblemError::UnplannedDof(_) => ctx.invalid("grouping.order", e.to_string()),
-            ProblemError::Grouping(_) => ctx.invalid("grouping", e.to_string()),
-            _ => ctx.invalid("scene", e.to_string()),
-        })?;
+    branches
+}
 
-    // Planner options.
-    let p = &spec.planner;
+/// The planner settings of `[planner]`, each value checked against its range.
+fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> {
     let search = SearchMode::from_name(&p.search).map_err(|m| ctx.invalid("planner.search", m))?;
     let resolution = ctx.positive("planner.resolution_deg", p.resolution_deg)?;
     if resolution > 90.0 {
@@ -339,7 +317,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         }
         None => None,
     };
-    let mut settings = Settings {
+    Ok(Settings {
         search,
         resolution_rad: resolution.to_radians(),
         t_steps: ctx.at_least("planner.t_steps", p.t_steps, 2)? as usize,
@@ -356,29 +334,5 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
             1,
         )? as usize,
         ..Settings::default()
-    };
-
-    let strength = strength::strength_of(
-        ctx,
-        &spec.strength,
-        &problem.figure,
-        &body,
-        &problem.scene,
-        &problem.holds,
-    )?;
-    settings.strength = strength.weights;
-    settings.projection = strength.projection;
-    let problem = problem
-        .with_strength(strength.model)
-        .with_loads(strength.loads);
-
-    Ok(Task {
-        name,
-        description: spec.task.description.clone().unwrap_or_default(),
-        file: ctx.file.to_string(),
-        problem,
-        settings,
-        start_ik,
-        goal_ik,
     })
 }

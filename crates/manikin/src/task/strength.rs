@@ -8,10 +8,11 @@ use super::spec;
 use super::validate::Ctx;
 use super::TaskError;
 use crate::collision::Held;
+use crate::geometry::Vec3;
 use crate::model::{BodyParameters, Figure};
 use crate::planner::{Projection, StrengthWeights};
 use crate::scene::Scene;
-use crate::strength::{Load, StrengthModel};
+use crate::strength::{held_loads, Curve, Load, StrengthModel};
 
 /// What `[strength]` gives the problem (capacities, loads) and the settings (weights,
 /// enforcement, projection).
@@ -35,7 +36,34 @@ pub(super) fn strength_of(
     scene: &Scene,
     holds: &[Held],
 ) -> Result<StrengthOf, TaskError> {
-    use crate::strength::Curve;
+    for (key, w) in [
+        ("strength.work_weight", spec.work_weight),
+        ("strength.comfort_weight", spec.comfort_weight),
+        ("strength.fatigue_weight", spec.fatigue_weight),
+    ] {
+        ctx.non_negative(key, w)?;
+    }
+    Ok(StrengthOf {
+        model: model_of(ctx, spec, figure, body)?,
+        loads: loads_of(ctx, spec, figure, scene, holds)?,
+        weights: StrengthWeights {
+            enforce: spec.enforce,
+            work_weight: spec.work_weight,
+            comfort_weight: spec.comfort_weight,
+            fatigue_weight: spec.fatigue_weight,
+        },
+        projection: projection_of(ctx, spec, figure)?,
+    })
+}
+
+/// The capacities: the default human's at `percentile`, with the task's `[[strength.capacity]]`
+/// curves in place of the DOF directions they name.
+fn model_of(
+    ctx: &Ctx,
+    spec: &spec::StrengthSpec,
+    figure: &Figure,
+    body: &BodyParameters,
+) -> Result<StrengthModel, TaskError> {
     let percentile = ctx.finite("strength.percentile", spec.percentile)?;
     if !(percentile > 0.0 && percentile < 100.0) {
         return Err(ctx.invalid(
@@ -53,13 +81,10 @@ pub(super) fn strength_of(
                 format!("`{}` is not a DOF of the figure", c.dof),
             )
         })?;
-        let peak = ctx.positive(&format!("{key}.peak_nm"), c.peak_nm)?;
-        let c2 = ctx.non_negative(&format!("{key}.c2"), c.c2)?;
-        let c3 = ctx.finite(&format!("{key}.c3_deg"), c.c3_deg)?.to_radians();
         let curve = Curve {
-            peak_nm: peak,
-            c2,
-            c3_rad: c3,
+            peak_nm: ctx.positive(&format!("{key}.peak_nm"), c.peak_nm)?,
+            c2: ctx.non_negative(&format!("{key}.c2"), c.c2)?,
+            c3_rad: ctx.finite(&format!("{key}.c3_deg"), c.c3_deg)?.to_radians(),
             source: "the task file",
         };
         match c.direction.as_str() {
@@ -79,7 +104,19 @@ pub(super) fn strength_of(
             }
         }
     }
-    let mut loads: Vec<Load> = crate::strength::held_loads(holds, scene);
+    model.percentile = Some(percentile);
+    Ok(model)
+}
+
+/// The loads: each held object's weight, then the task's `[[strength.forces]]`.
+fn loads_of(
+    ctx: &Ctx,
+    spec: &spec::StrengthSpec,
+    figure: &Figure,
+    scene: &Scene,
+    holds: &[Held],
+) -> Result<Vec<Load>, TaskError> {
+    let mut loads: Vec<Load> = held_loads(holds, scene);
     for (i, f) in spec.forces.iter().enumerate() {
         let key = format!("strength.forces[{i}]");
         let link = figure.link_by_name(&f.link).ok_or_else(|| {
@@ -92,16 +129,25 @@ pub(super) fn strength_of(
         let point = match f.point_m {
             Some(p) => {
                 ctx.finite_all(&format!("{key}.point_m"), &p)?;
-                crate::geometry::Vec3::new(p[0], p[1], p[2])
+                Vec3::new(p[0], p[1], p[2])
             }
             None => figure.link(link).tip_m,
         };
         loads.push(Load {
             link,
             point_m: point,
-            force_n: crate::geometry::Vec3::new(f.force_n[0], f.force_n[1], f.force_n[2]),
+            force_n: Vec3::new(f.force_n[0], f.force_n[1], f.force_n[2]),
         });
     }
+    Ok(loads)
+}
+
+/// PROJ of each DOF: `default`, then per joint.
+fn projection_of(
+    ctx: &Ctx,
+    spec: &spec::StrengthSpec,
+    figure: &Figure,
+) -> Result<Vec<Projection>, TaskError> {
     let kind = |key: &str, v: &str| match v {
         "linear" => Ok(Projection::Linear),
         "quadratic" => Ok(Projection::Quadratic),
@@ -130,23 +176,5 @@ pub(super) fn strength_of(
             projection[d.index()] = k;
         }
     }
-    for (key, w) in [
-        ("strength.work_weight", spec.work_weight),
-        ("strength.comfort_weight", spec.comfort_weight),
-        ("strength.fatigue_weight", spec.fatigue_weight),
-    ] {
-        ctx.non_negative(key, w)?;
-    }
-    model.percentile = Some(percentile);
-    Ok(StrengthOf {
-        model,
-        loads,
-        weights: StrengthWeights {
-            enforce: spec.enforce,
-            work_weight: spec.work_weight,
-            comfort_weight: spec.comfort_weight,
-            fatigue_weight: spec.fatigue_weight,
-        },
-        projection,
-    })
+    Ok(projection)
 }

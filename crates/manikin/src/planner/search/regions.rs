@@ -79,6 +79,31 @@ fn point<W: Send>(lat: &Lattice<W>, slice: &[usize], last: f64) -> Vec<f64> {
     p
 }
 
+/// The waypoints of the path A* found to region `id`: from `start`, each region's entry
+/// waypoints in turn, to `goal`.
+fn walk_back<W: Send>(
+    lat: &Lattice<W>,
+    best: &HashMap<usize, Reached>,
+    id: usize,
+    start: &[f64],
+    goal: &[f64],
+) -> Vec<Vec<f64>> {
+    let mut chain = vec![id];
+    let mut cur = id;
+    while let Some((_, Some(p), _)) = best.get(&cur) {
+        chain.push(*p);
+        cur = *p;
+    }
+    chain.reverse();
+    let mut pts = vec![start.to_vec()];
+    for r in chain {
+        pts.extend(best[&r].2.iter().cloned());
+    }
+    pts.push(goal.to_vec());
+    pts.dedup_by(|a, b| lat.dist(a, b) < 1e-12);
+    pts
+}
+
 /// A* over the regions from node `s` (the point `start`) to node `g` (`goal`): the waypoints.
 pub(super) fn astar<W: Send>(
     lat: &mut Lattice<W>,
@@ -130,21 +155,7 @@ pub(super) fn astar<W: Send>(
         closed.insert(id, ());
         lat.stats.expansions += 1;
         if id == rg {
-            // Walk back, collecting each region's entry waypoints.
-            let mut chain = vec![id];
-            let mut cur = id;
-            while let Some((_, Some(p), _)) = best.get(&cur) {
-                chain.push(*p);
-                cur = *p;
-            }
-            chain.reverse();
-            let mut pts = vec![start.to_vec()];
-            for r in chain {
-                pts.extend(best[&r].2.iter().cloned());
-            }
-            pts.push(goal.to_vec());
-            pts.dedup_by(|a, b| lat.dist(a, b) < 1e-12);
-            return Some(pts);
+            return Some(walk_back(lat, &best, id, start, goal));
         }
         let reg = graph.regions[id].clone();
         let kc = kernel(&graph, lat, id);

@@ -1,0 +1,98 @@
+//! Every contact of a posture, with its distance: what the verification and `check` report.
+
+use super::pair::{aabb_of, dist, hit};
+use super::{Body, CollisionWorld, Contact};
+use crate::geometry::{Collider, Transform};
+use crate::ids::LinkId;
+use crate::kinematics::KinematicsData;
+use crate::model::Figure;
+
+impl CollisionWorld {
+    /// Every contact closer than `margin` in the posture of `data`: links against the scene,
+    /// links against links (allowed pairs excluded), held objects against the scene
+    /// and against links other than their holder.
+    pub fn contacts(&self, figure: &Figure, data: &KinematicsData, margin: f64) -> Vec<Contact> {
+        let mut out = Vec::new();
+        let n = figure.links().len();
+        for i in 0..n {
+            let l = LinkId::from_index(i);
+            let p = &data.world_from_link[i];
+            if let Some(b) = self.link_hits_scene(l, p, margin) {
+                let d = self.body_distance(&self.links[i], p, b);
+                out.push(Contact {
+                    a: Body::Link(l),
+                    b,
+                    distance_m: d,
+                });
+            }
+            for j in i + 1..n {
+                let m = LinkId::from_index(j);
+                if self.allowed.allows(l, m) {
+                    continue;
+                }
+                if self.links_hit(l, p, m, &data.world_from_link[j], margin) {
+                    let d = self.links[i]
+                        .iter()
+                        .flat_map(|x| self.links[j].iter().map(move |y| (x, y)))
+                        .map(|(x, y)| dist(p, x, &data.world_from_link[j], y))
+                        .fold(f64::INFINITY, f64::min);
+                    out.push(Contact {
+                        a: Body::Link(l),
+                        b: Body::Link(m),
+                        distance_m: d,
+                    });
+                }
+            }
+        }
+        for h in &self.held {
+            let pose = data.world_from_link[h.link.index()] * h.link_from_object;
+            let o = &self.objects[h.object.index()];
+            let cs = std::slice::from_ref(&o.collider);
+            if let Some(b) = self.shapes_hit_scene(cs, &pose, None, Some(h.object.index()), margin)
+            {
+                out.push(Contact {
+                    a: Body::Object(h.object),
+                    b,
+                    distance_m: self.body_distance(cs, &pose, b),
+                });
+            }
+            for i in 0..n {
+                if i == h.link.index() {
+                    continue;
+                }
+                let lp = &data.world_from_link[i];
+                if self.links[i]
+                    .iter()
+                    .any(|c| hit(lp, c, &pose, &o.collider, margin))
+                {
+                    let d = self.links[i]
+                        .iter()
+                        .map(|c| dist(lp, c, &pose, &o.collider))
+                        .fold(f64::INFINITY, f64::min);
+                    out.push(Contact {
+                        a: Body::Object(h.object),
+                        b: Body::Link(LinkId::from_index(i)),
+                        distance_m: d,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    fn body_distance(&self, cs: &[Collider], pose: &Transform, b: Body) -> f64 {
+        match b {
+            Body::Object(o) => {
+                let o = &self.objects[o.index()];
+                cs.iter()
+                    .map(|c| dist(pose, c, &o.world_from_object, &o.collider))
+                    .fold(f64::INFINITY, f64::min)
+            }
+            Body::Floor => {
+                let h = self.floor.as_ref().map_or(0.0, |f| f.0);
+                aabb_of(pose, cs).map_or(f64::INFINITY, |bb| (bb.mins.z - h).max(0.0))
+            }
+            Body::Link(_) => f64::NAN,
+        }
+    }
+}
