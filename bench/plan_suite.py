@@ -7,8 +7,9 @@
    one-DOF groups, the first N of them (branch by branch) turned by 20 degrees, N = 2 .. 32.
    The time per group should stay flat.
 
-Figures are printed as tables and written to ``bench/out/plan_suite.json``. Nothing here is
-asserted: benchmarks report, tests check.
+Figures are printed as tables and written to ``bench/out/plan_suite.json``, with the growth
+exponents (the slope of log time and log cells against log groups; 1 is linear). Nothing here
+is asserted: benchmarks report, tests check.
 """
 
 from __future__ import annotations
@@ -174,6 +175,26 @@ def main() -> int:
                 f"{r['cells_evaluated']:10,} {r['cells_evaluated'] / g:13,.0f}"
             )
             sys.stdout.flush()
+    solved = [r for r in out["growth"] if r["status"] == "solved" and r["groups"] > 0]
+    if len(solved) >= 2:
+        # Least-squares slope of log(y) against log(groups): 1 is linear growth (the report's
+        # claim), 2 quadratic.
+        xs = [math.log(r["groups"]) for r in solved]
+
+        def slope(ys: list[float]) -> float:
+            mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+            sxx = sum((x - mx) ** 2 for x in xs)
+            return sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx
+
+        out["growth_exponent"] = {
+            "compute_s": slope([math.log(max(r["compute_s"], 1e-9)) for r in solved]),
+            "cells_evaluated": slope([math.log(max(r["cells_evaluated"], 1)) for r in solved]),
+        }
+        e = out["growth_exponent"]
+        print(
+            f"growth exponent (time ~ groups^k): compute k = {e['compute_s']:.2f}, "
+            f"cells k = {e['cells_evaluated']:.2f}"
+        )
     dest = ROOT / "bench" / "out"
     dest.mkdir(exist_ok=True)
     (dest / "plan_suite.json").write_text(json.dumps(out, indent=2) + "\n")

@@ -269,3 +269,28 @@ def test_the_fig_4_scene_plans_and_coal_verifies_it(tmp_path: Path) -> None:
     result = verify_glb(tmp_path / "fig4" / "motion.glb")
     assert result["contacts"] == [], result["contacts"][:5]
     assert result["obstacles"] == 2 and result["frames"] > 10
+
+
+@pytest.mark.parametrize("name", ["walk-around", "two-apertures"])
+def test_grid_mode_plans_and_coal_verifies_the_glb(name: str, tmp_path: Path) -> None:
+    """The uniform grid (report 11.3) end to end: ``walk-around`` turned 787 degrees and failed
+    in grid mode while the heading was resampled without its wrap; both plan now, every stage
+    searched the grid (no regions), and coal finds no contact in the written file."""
+    out = tmp_path / name
+    r = run_cli(
+        "plan", str(EXAMPLES / f"{name}.toml"), "--set", 'planner.search="grid"', "-o", str(out), "--quiet"
+    )
+    assert r.code == 0, (r.code, r.err)
+    motion = json.loads((out / "motion.json").read_text())
+    stats = motion["statistics"]
+    stages = stats["groups"] + ([stats["planar"]] if stats.get("planar") else [])
+    assert stages and all(s["regions"] == 0 and s["expansions"] > 0 for s in stages)
+    assert motion["verification"]["verified"] is True
+    result = verify_glb(out / "motion.glb")
+    assert result["contacts"] == [], result["contacts"][:5]
+    task = manikin.Task.load(EXAMPLES / f"{name}.toml")
+    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), task.goal_q, atol=1e-9)
+    if name == "walk-around":
+        # the walk turns the short way: no more than half a turn of heading in all
+        heading = np.unwrap(np.radians([f["root"][3] for f in motion["frames"]]))
+        assert np.sum(np.abs(np.diff(heading))) < np.pi

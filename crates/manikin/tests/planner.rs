@@ -101,8 +101,9 @@ fn playback_agrees_with_composing_the_tables_forward() {
     let start = t.problem.start.clone();
     let tables = chain.compose_forward(&start);
     let mut worst_level = vec![0.0f64; chain.levels.len()];
-    for (level, table) in tables.iter().enumerate() {
-        for (p, composed) in chain.sample_params(level).iter().zip(table) {
+    for (level, (params, table)) in tables.iter().enumerate() {
+        assert!(params.len() >= chain.sample_params(level).len());
+        for (p, composed) in params.iter().zip(table) {
             let mut walked = start.clone();
             chain.evaluate(level, *p, &mut walked);
             let dq = walked
@@ -117,15 +118,10 @@ fn playback_agrees_with_composing_the_tables_forward() {
         }
     }
     println!("largest difference per level: {worst_level:?}");
-    // The two lowest levels agree exactly. Above, the forward tables interpolate the table below
-    // linearly where the walk back evaluates it exactly, and the gap grows level by level (today
-    // up to about 0.06 rad or m at the sixth level); a wrongly wired chain is off by whole
-    // radians and metres. Tightening this needs denser forward tables (planner issue, open).
-    assert!(
-        worst_level[0] < 1e-12 && worst_level[1] < 1e-12,
-        "{worst_level:?}"
-    );
-    assert!(worst_level.iter().all(|w| *w < 0.1), "{worst_level:?}");
+    // Both compose the same piecewise-linear tables, one walking back from the top, the other
+    // forward from the bottom: they agree to rounding. A wrongly wired chain is off by whole
+    // radians and metres, a level read at the wrong parameter by degrees.
+    assert!(worst_level.iter().all(|w| *w < 1e-9), "{worst_level:?}");
 }
 
 /// Report Fig. 10: branch b1 goes back and forth along b0's path (its `t` runs 0 -> 0.8 -> 0.3
@@ -264,4 +260,178 @@ fn a_group_goes_back_in_t_when_the_scene_demands_it_report_fig_4() {
     let back: f64 = t.windows(2).map(|w| (w[0] - w[1]).max(0.0)).sum();
     assert!(back > 0.25, "t went back by only {back}");
     assert!((t[t.len() - 1] - 1.0).abs() < 1e-9 && (deg[deg.len() - 1] - 48.0).abs() < 1e-6);
+}
+
+/// Report Fig. 10 through the Control algorithm itself, on a scene
+/// (`tests/data/fig10-siblings.toml`): the torso, the middle of three branches, must go back
+/// and forth along the parameter of the branch before it to pass two bars (the scene of Fig. 4),
+/// so at one value of that parameter it has several postures. The branch after it must index
+/// the torso's own parameter through FREEANGLES_1: then every frame's torso posture and walk
+/// lie on the torso's planned path, frame to frame without a jump, and the motion ends at the
+/// goal. Sibling branches sharing b0's parameter (the report's first scheme) break this.
+#[test]
+fn the_control_algorithm_keeps_siblings_consistent_report_fig_10() {
+    use manikin::cspace::FRAME_STEP;
+    use manikin::planner::chain::Level;
+
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/fig10-siblings.toml");
+    let task = Task::load(&p, &[]).expect("task");
+    let fig = &task.problem.figure;
+    let dof = |n: &str| fig.dof_by_name(n).expect("dof");
+    let (lumbar, elbow_r, elbow_l) = (
+        dof("lumbar_flexion"),
+        dof("elbow_r_flexion"),
+        dof("elbow_l_flexion"),
+    );
+    let r = plan(&task.problem, &task.settings);
+    assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.status);
+    let m = r.motion.expect("motion");
+    assert!(m.verified, "{:?}", m.first_contact);
+    let chain = r.chain.expect("chain");
+    let group_level = |d| {
+        chain
+            .levels
+            .iter()
+            .position(|l| matches!(l, Level::Group { dofs, .. } if dofs == &vec![d]))
+            .expect("a level of the group")
+    };
+    let (b0, b1, b2) = (
+        group_level(elbow_r),
+        group_level(lumbar),
+        group_level(elbow_l),
+    );
+    let Level::Group {
+        t: t1,
+        q: q1,
+        below: below1,
+        ..
+    } = &chain.levels[b1]
+    else {
+        unreachable!()
+    };
+    // The conflict is there: the torso goes back along b0's parameter.
+    assert_eq!(*below1, b0);
+    let back: f64 = t1.windows(2).map(|w| (w[0] - w[1]).max(0.0)).sum();
+    assert!(back > 0.1, "the torso went back by only {back}");
+    // At some value of b0's parameter the torso has three postures, 10 degrees or more apart.
+    let spread_at = |t: f64| {
+        let at: Vec<f64> = t1
+            .windows(2)
+            .zip(q1.windows(2))
+            .filter(|(w, _)| (w[0] - t) * (w[1] - t) < 0.0)
+            .map(|(_, q)| q[0][0])
+            .collect();
+        let hi = at.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let lo = at.iter().copied().fold(f64::INFINITY, f64::min);
+        (at.len(), (hi - lo).to_degrees())
+    };
+    let conflict = (1..100)
+        .map(|k| spread_at(k as f64 / 100.0))
+        .find(|(n, spread)| *n >= 3 && *spread > 10.0);
+    assert!(
+        conflict.is_some(),
+        "no value of b0's parameter with three torso postures"
+    );
+    // b2 indexes FREEANGLES_1, the torso's table over its own parameter, not b0's.
+    let Level::Group { below: below2, .. } = &chain.levels[b2] else {
+        unreachable!()
+    };
+    match &chain.levels[*below2] {
+        Level::Branch { dofs, below, .. } => {
+            assert!(dofs.contains(&lumbar), "{dofs:?}");
+            assert_eq!(*below, b0);
+        }
+        Level::Group { dofs, .. } => {
+            panic!("the last branch indexes the group of {dofs:?}, not FREEANGLES_1")
+        }
+        _ => panic!("the last branch indexes the planar path, not FREEANGLES_1"),
+    }
+    // The torso's planned path as (lumbar flexion, walk x) pairs, b0's level read at each t.
+    let path: Vec<(f64, f64)> = t1
+        .iter()
+        .zip(q1)
+        .map(|(t, q)| {
+            let mut c = task.problem.start.clone();
+            chain.evaluate(b0, *t, &mut c);
+            (q[0], c.root.x_m)
+        })
+        .collect();
+    let off_path = |a: f64, x: f64| {
+        path.windows(2)
+            .map(|w| {
+                let ((a0, x0), (a1, x1)) = (w[0], w[1]);
+                let (da, dx) = (a1 - a0, x1 - x0);
+                let len2 = da * da + dx * dx;
+                let s = if len2 > 0.0 {
+                    (((a - a0) * da + (x - x0) * dx) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a - a0 - s * da).hypot(x - x0 - s * dx)
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (k, f) in m.frames.iter().enumerate() {
+        let d = off_path(f.q[lumbar.index()], f.root.x_m);
+        assert!(
+            d < 1e-3,
+            "frame {k}: torso and walk {d} off the torso's path"
+        );
+    }
+    for (k, w) in m.frames.windows(2).enumerate() {
+        for (i, (a, b)) in w[0].q.iter().zip(&w[1].q).enumerate() {
+            assert!(
+                (a - b).abs() <= FRAME_STEP.joint_rad + 1e-9,
+                "frames {k}-{}: DOF {i} jumps {:.2} deg",
+                k + 1,
+                (a - b).abs().to_degrees()
+            );
+        }
+    }
+    let last = m.frames.last().expect("frames");
+    for d in [lumbar, elbow_r, elbow_l] {
+        assert!((last.q[d.index()] - task.problem.goal.q[d.index()]).abs() < 1e-9);
+    }
+}
+
+/// The look-ahead retry (DESIGN 13): in `shelf-lift` each arm's first try, by the report's rule
+/// (no look-ahead), leaves a later group of the arm without a path; the branch is planned again
+/// with the next look-ahead weight of LOOKAHEAD_LADDER and then every group finds one, and the
+/// plan verifies.
+#[test]
+fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
+    use manikin::planner::control::LOOKAHEAD_LADDER;
+
+    let task = example("shelf-lift");
+    let r = plan(&task.problem, &task.settings);
+    assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.status);
+    assert!(r.motion.as_ref().is_some_and(|m| m.verified));
+    let groups = &r.stats.groups;
+    for arm in ["arm_l", "arm_r"] {
+        let of_arm: Vec<_> = groups
+            .iter()
+            .filter(|g| g.name.starts_with(&format!("{arm}.")))
+            .collect();
+        let failed = of_arm
+            .iter()
+            .find(|g| g.failed)
+            .unwrap_or_else(|| panic!("{arm}: the first try did not fail"));
+        assert_eq!(failed.attempt, 0);
+        assert_eq!(failed.lookahead_weight, LOOKAHEAD_LADDER[0].0);
+        // The try after it plans every group of the branch, with the ladder's next weight.
+        let last_try = of_arm.iter().map(|g| g.attempt).max().unwrap_or(0);
+        assert_eq!(last_try, 1, "{arm}");
+        let retried: Vec<_> = of_arm.iter().filter(|g| g.attempt == 1).collect();
+        let branch = task
+            .problem
+            .grouping
+            .branches
+            .iter()
+            .find(|b| b.name == arm)
+            .expect("branch");
+        assert_eq!(retried.len(), branch.groups.len(), "{arm}");
+        assert!(retried
+            .iter()
+            .all(|g| !g.failed && g.lookahead_weight == LOOKAHEAD_LADDER[1].0));
+    }
 }

@@ -278,11 +278,9 @@ mod tests {
         }
     }
 
-    /// The cell test and the cell rating of a group whose stage uses every rule (scene,
-    /// self-collision, a held object, strict look-ahead, strength enforced and rated): after the
-    /// workspace is made, checking and rating cells allocates nothing (DESIGN 12).
-    #[test]
-    fn a_cell_check_and_its_rating_allocate_nothing() {
+    /// The right arm reaching forward past a block in front of its shoulder, a can held in the
+    /// left hand, the floor; default strength.
+    fn reach_problem() -> Problem {
         let body = BodyParameters {
             stature_m: 1.75,
             mass_kg: 75.0,
@@ -319,9 +317,17 @@ mod tests {
                 * scene.objects[0].world_from_object,
         }];
         let model = StrengthModel::default_human(&figure, body.sex, 75.0, 1.75, 50.0);
-        let problem = Problem::new("alloc", figure, scene, holds, start, goal)
+        Problem::new("reach", figure, scene, holds, start, goal)
             .expect("a valid problem")
-            .with_strength(model);
+            .with_strength(model)
+    }
+
+    /// The cell test and the cell rating of a group whose stage uses every rule (scene,
+    /// self-collision, a held object, strict look-ahead, strength enforced and rated): after the
+    /// workspace is made, checking and rating cells allocates nothing (DESIGN 12).
+    #[test]
+    fn a_cell_check_and_its_rating_allocate_nothing() {
+        let problem = reach_problem();
         let settings = Settings {
             strength: StrengthWeights {
                 enforce: true,
@@ -405,5 +411,56 @@ mod tests {
         );
         assert!(free > 0 && free < points.len(), "{free} of 200 cells free");
         assert!(rated > 0.0);
+    }
+
+    /// PROJ (report 11.1, Fig. 13): while a group is planned, the DOFs not yet planned move from
+    /// start to goal with the parameter below, each by its joint's projection: linearly, or
+    /// quadratically (past the middle of its way by mid-path, arriving with zero slope).
+    #[test]
+    fn unplanned_dofs_follow_their_projection() {
+        use crate::planner::settings::Projection;
+        let problem = reach_problem();
+        let fig = &problem.figure;
+        let (shoulder, elbow) = (
+            fig.dof_by_name("shoulder_r_flexion").expect("dof"),
+            fig.dof_by_name("elbow_r_flexion").expect("dof"),
+        );
+        let mut projection = vec![Projection::Linear; fig.dof_count()];
+        projection[elbow.index()] = Projection::Quadratic;
+        let settings = Settings {
+            projection,
+            ..Settings::default()
+        };
+        let stage = Stage::new(fig, problem.world(), Vec::new(), Vec::new(), false);
+        let chain = Chain::new(problem.start.root, None);
+        let pb = GroupProblem {
+            figure: fig,
+            chain: &chain,
+            below: 0,
+            dofs: &[],
+            stage: &stage,
+            start: &problem.start,
+            goal: &problem.goal,
+            settings: &settings,
+            limits: Limits {
+                deadline: None,
+                max_nodes: u64::MAX,
+            },
+        };
+        let (s, g) = (&problem.start.q, &problem.goal.q);
+        let mut cfg = problem.start.clone();
+        for t in [0.0, 0.25, 0.5, 0.9, 1.0] {
+            base_config(&pb, t, &mut cfg);
+            let lin = s[shoulder.index()] + t * (g[shoulder.index()] - s[shoulder.index()]);
+            let quad = 1.0 - (1.0 - t) * (1.0 - t);
+            let q = s[elbow.index()] + quad * (g[elbow.index()] - s[elbow.index()]);
+            assert!((cfg.q[shoulder.index()] - lin).abs() < 1e-12, "t = {t}");
+            assert!((cfg.q[elbow.index()] - q).abs() < 1e-12, "t = {t}");
+        }
+        // Half way, the quadratic joint has gone three quarters of its way.
+        base_config(&pb, 0.5, &mut cfg);
+        let done =
+            (cfg.q[elbow.index()] - s[elbow.index()]) / (g[elbow.index()] - s[elbow.index()]);
+        assert!((done - 0.75).abs() < 1e-12, "{done}");
     }
 }

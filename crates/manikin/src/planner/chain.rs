@@ -193,30 +193,37 @@ impl Chain {
     }
 
     /// Composes the posture tables forward, bottom level first: for each level, the full
-    /// configuration at each of its samples, from its own values and the table of the level below
-    /// interpolated at its `t`. Returns the tables (one per level, at [`Chain::sample_params`]).
-    pub fn compose_forward(&self, base: &Config) -> Vec<Vec<Config>> {
-        let mut tables: Vec<Vec<Config>> = Vec::with_capacity(self.levels.len());
+    /// configuration at each of its samples, from its own values and the table of the level
+    /// below interpolated at its `t`. Each level's table also holds the points between its
+    /// samples where its `t` crosses a sample of the table below: every level is linear in its
+    /// parameter between those points (the chain's levels interpolate linearly), so
+    /// interpolating the table below is exact and the tables equal the walk back of
+    /// [`Chain::evaluate`] up to rounding. Returns, per level, the parameters and the table.
+    pub fn compose_forward(&self, base: &Config) -> Vec<(Vec<f64>, Vec<Config>)> {
+        let mut tables: Vec<(Vec<f64>, Vec<Config>)> = Vec::with_capacity(self.levels.len());
         for (i, level) in self.levels.iter().enumerate() {
+            let own = self.sample_params(i);
             let table = match level {
-                Level::Static | Level::Planar { .. } => self
-                    .sample_params(i)
-                    .into_iter()
-                    .map(|p| {
-                        let mut c = base.clone();
-                        self.evaluate(i, p, &mut c);
-                        c
-                    })
-                    .collect(),
+                Level::Static | Level::Planar { .. } => {
+                    let configs = own
+                        .iter()
+                        .map(|p| {
+                            let mut c = base.clone();
+                            self.evaluate(i, *p, &mut c);
+                            c
+                        })
+                        .collect();
+                    (own, configs)
+                }
                 Level::Group {
                     dofs, t, q, below, ..
-                } => self.compose(&tables[*below], *below, dofs, t, q),
+                } => compose(&tables[*below], dofs, &own, t, q),
                 Level::Branch {
                     dofs,
                     values,
                     t,
                     below,
-                } => self.compose(&tables[*below], *below, dofs, t, values),
+                } => compose(&tables[*below], dofs, &own, t, values),
             };
             tables.push(table);
         }
@@ -224,28 +231,55 @@ impl Chain {
     }
 }
 
-impl Chain {
-    /// One level's table: the level below's table at each `t_j`, with `dofs` set to `values_j`.
-    fn compose(
-        &self,
-        below_table: &[Config],
-        below: usize,
-        dofs: &[DofId],
-        t: &[f64],
-        values: &[Vec<f64>],
-    ) -> Vec<Config> {
-        let params = self.sample_params(below);
-        t.iter()
-            .zip(values)
-            .map(|(tj, vj)| {
-                let mut c = interpolate_table(below_table, &params, *tj);
-                for (k, d) in dofs.iter().enumerate() {
-                    c.q[d.index()] = vj[k];
-                }
-                c
-            })
-            .collect()
+/// One level's table: at each of its samples `(params_j, t_j, values_j)`, and at each point
+/// between two samples where `t` crosses a parameter of the table below, the level below's
+/// table at `t` with `dofs` set to the level's own values there.
+fn compose(
+    (below_params, below_table): &(Vec<f64>, Vec<Config>),
+    dofs: &[DofId],
+    params: &[f64],
+    t: &[f64],
+    values: &[Vec<f64>],
+) -> (Vec<f64>, Vec<Config>) {
+    let lerp = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + s * (y - x)).collect()
+    };
+    // (parameter, t, the level's own values) at every point of the table.
+    let mut points: Vec<(f64, f64, Vec<f64>)> = Vec::new();
+    for j in 0..params.len() {
+        points.push((params[j], t[j], values[j].clone()));
+        if j + 1 == params.len() {
+            break;
+        }
+        let (t0, t1) = (t[j], t[j + 1]);
+        if t0 == t1 || params[j] == params[j + 1] {
+            continue;
+        }
+        let (lo, hi) = (t0.min(t1), t0.max(t1));
+        let mut cross: Vec<f64> = below_params
+            .iter()
+            .filter(|b| lo < **b && **b < hi)
+            .map(|b| (b - t0) / (t1 - t0))
+            .collect();
+        cross.sort_by(f64::total_cmp);
+        for s in cross {
+            points.push((
+                params[j] + s * (params[j + 1] - params[j]),
+                t0 + s * (t1 - t0),
+                lerp(&values[j], &values[j + 1], s),
+            ));
+        }
     }
+    points
+        .into_iter()
+        .map(|(p, tj, vj)| {
+            let mut c = interpolate_table(below_table, below_params, tj);
+            for (k, d) in dofs.iter().enumerate() {
+                c.q[d.index()] = vj[k];
+            }
+            (p, c)
+        })
+        .unzip()
 }
 
 /// Interpolation of a table of configurations sampled at increasing parameters (the space's

@@ -69,6 +69,13 @@ impl RegionGraph {
     }
 }
 
+/// The nodes `[lo, hi]` along the last axis two regions of neighbouring slices share: where
+/// one can be left for the other.
+fn overlap(a: &Region, b: &Region) -> Option<(usize, usize)> {
+    let (lo, hi) = (a.lo.max(b.lo), a.hi.min(b.hi));
+    (lo <= hi).then_some((lo, hi))
+}
+
 fn point<W: Send>(lat: &Lattice<W>, slice: &[usize], last: f64) -> Vec<f64> {
     let mut p: Vec<f64> = slice
         .iter()
@@ -171,9 +178,10 @@ pub(super) fn astar<W: Send>(
                     continue;
                 };
                 for nr in graph.slice_regions(lat, &ns) {
-                    let n = graph.regions[nr].clone();
-                    let (lo, hi) = (reg.lo.max(n.lo), reg.hi.min(n.hi));
-                    if lo > hi || closed.contains_key(&nr) {
+                    let Some((lo, hi)) = overlap(&reg, &graph.regions[nr]) else {
+                        continue;
+                    };
+                    if closed.contains_key(&nr) {
                         continue;
                     }
                     let m = lax.value(lo) + 0.5 * (lax.value(hi) - lax.value(lo));
@@ -197,4 +205,233 @@ pub(super) fn astar<W: Send>(
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cspace::AxisKind;
+    use crate::planner::search::{Axis, Limits};
+    use std::collections::VecDeque;
+
+    /// Node values are their indices (0, 1, 2, ...) on every axis.
+    fn axes(nodes: &[usize]) -> Vec<Axis> {
+        nodes
+            .iter()
+            .map(|&n| Axis::spanning(AxisKind::Length, 0.0, (n - 1) as f64, 1.0, 1.0))
+            .collect()
+    }
+
+    /// A deterministic scatter of blocked nodes, about `blocked` of them.
+    fn free_at(seed: u64, blocked: f64) -> impl Fn(&[usize]) -> bool {
+        move |c: &[usize]| {
+            // splitmix64's finalizer over the seed and each coordinate
+            let mix = |mut z: u64| {
+                z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+                z ^ (z >> 31)
+            };
+            let mut h = mix(seed.wrapping_add(0x9e37_79b9_7f4a_7c15));
+            for &x in c {
+                h = mix(h ^ (x as u64).wrapping_add(0x9e37_79b9_7f4a_7c15));
+            }
+            (h >> 11) as f64 / (1u64 << 53) as f64 >= blocked
+        }
+    }
+
+    fn index_of(p: &[f64]) -> Vec<usize> {
+        p.iter().map(|x| x.round() as usize).collect()
+    }
+
+    /// Every slice of every case, with its brute-force runs: the indices of free nodes,
+    /// grouped where consecutive.
+    fn brute_runs(
+        free: &dyn Fn(&[usize]) -> bool,
+        slice: &[usize],
+        n: usize,
+    ) -> Vec<(usize, usize)> {
+        let mut out: Vec<(usize, usize)> = Vec::new();
+        for i in 0..n {
+            let mut c = slice.to_vec();
+            c.push(i);
+            if !free(&c) {
+                continue;
+            }
+            match out.last_mut() {
+                Some((_, hi)) if *hi + 1 == i => *hi = i,
+                _ => out.push((i, i)),
+            }
+        }
+        out
+    }
+
+    fn slices(dims: &[usize]) -> Vec<Vec<usize>> {
+        let mut all = vec![Vec::new()];
+        for &n in &dims[..dims.len() - 1] {
+            all = all
+                .into_iter()
+                .flat_map(|s: Vec<usize>| {
+                    (0..n).map(move |i| {
+                        let mut t = s.clone();
+                        t.push(i);
+                        t
+                    })
+                })
+                .collect();
+        }
+        all
+    }
+
+    const CASES: [(&[usize], f64); 4] = [
+        (&[1, 17], 0.3),
+        (&[5, 13], 0.4),
+        (&[4, 3, 11], 0.35),
+        (&[3, 3, 3, 9], 0.3),
+    ];
+
+    fn unlimited() -> Limits {
+        Limits {
+            deadline: None,
+            max_nodes: u64::MAX,
+        }
+    }
+
+    #[test]
+    fn regions_are_the_maximal_free_runs_of_each_slice() {
+        for (k, (dims, blocked)) in CASES.iter().enumerate() {
+            for seed in 0..5 {
+                let free = free_at(seed * 31 + k as u64, *blocked);
+                let test = |_: &mut (), p: &[f64]| free(&index_of(p));
+                let ax = axes(dims);
+                let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+                let n = dims[dims.len() - 1];
+                for sl in slices(dims) {
+                    assert_eq!(
+                        runs(&mut lat, &sl),
+                        brute_runs(&free, &sl, n),
+                        "dims {dims:?} seed {seed} slice {sl:?}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Two regions of neighbouring slices touch exactly where a node of the last axis is free
+    /// in both; the crossing and the kernels lie inside their regions.
+    #[test]
+    fn neighbouring_regions_overlap_where_both_are_free() {
+        for seed in 0..8 {
+            let dims = [6usize, 15];
+            let free = free_at(seed, 0.45);
+            let test = |_: &mut (), p: &[f64]| free(&index_of(p));
+            let ax = axes(&dims);
+            let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+            let mut graph = RegionGraph {
+                regions: Vec::new(),
+                by_slice: HashMap::new(),
+            };
+            let mut shared = 0;
+            for x in 0..dims[0] - 1 {
+                let (a, b) = (vec![x], vec![x + 1]);
+                for ra in graph.slice_regions(&mut lat, &a) {
+                    for rb in graph.slice_regions(&mut lat, &b) {
+                        let (p, q) = (graph.regions[ra].clone(), graph.regions[rb].clone());
+                        let both: Vec<usize> = (0..dims[1])
+                            .filter(|&i| (p.lo..=p.hi).contains(&i) && (q.lo..=q.hi).contains(&i))
+                            .filter(|&i| free(&[x, i]) && free(&[x + 1, i]))
+                            .collect();
+                        let o = overlap(&p, &q);
+                        assert_eq!(
+                            o,
+                            both.first().map(|lo| (*lo, *both.last().unwrap_or(lo))),
+                            "seed {seed}: {p:?} and {q:?}"
+                        );
+                        shared += o.is_some() as usize;
+                    }
+                }
+            }
+            assert!(shared > 0, "seed {seed}: no two regions touch");
+            for r in &graph.regions {
+                let k = point(&lat, &r.slice, 0.5 * (r.lo + r.hi) as f64);
+                let last = k[k.len() - 1];
+                assert!(
+                    r.lo as f64 <= last && last <= r.hi as f64,
+                    "{r:?}: kernel {k:?}"
+                );
+                assert!(
+                    free(&[r.slice[0], last.floor() as usize]),
+                    "{r:?}: kernel {k:?}"
+                );
+            }
+        }
+    }
+
+    /// A* over the regions finds a path exactly when breadth-first search over the free nodes
+    /// (one step along one axis at a time) connects start and goal, and its path's waypoints
+    /// lie on free nodes' segments.
+    #[test]
+    fn region_search_finds_a_path_exactly_when_the_free_nodes_connect() {
+        let mut found = (0, 0);
+        for (k, (dims, blocked)) in CASES.iter().enumerate() {
+            for seed in 0..12 {
+                let free = free_at(seed * 7 + 100 * k as u64, *blocked);
+                let all = slices(dims);
+                let n = dims[dims.len() - 1];
+                let node = |sl: &[usize], i| {
+                    let mut c = sl.to_vec();
+                    c.push(i);
+                    c
+                };
+                let frees: Vec<Vec<usize>> = all
+                    .iter()
+                    .flat_map(|sl| (0..n).map(move |i| node(sl, i)))
+                    .filter(|c| free(c))
+                    .collect();
+                if frees.len() < 2 {
+                    continue;
+                }
+                let (s, g) = (frees[0].clone(), frees[frees.len() - 1].clone());
+                // Breadth-first search over free nodes.
+                let mut seen = std::collections::HashSet::from([s.clone()]);
+                let mut todo = VecDeque::from([s.clone()]);
+                while let Some(c) = todo.pop_front() {
+                    for axis in 0..dims.len() {
+                        for d in [-1i64, 1] {
+                            let v = c[axis] as i64 + d;
+                            if v < 0 || v >= dims[axis] as i64 {
+                                continue;
+                            }
+                            let mut m = c.clone();
+                            m[axis] = v as usize;
+                            if free(&m) && seen.insert(m.clone()) {
+                                todo.push_back(m);
+                            }
+                        }
+                    }
+                }
+                let connected = seen.contains(&g);
+                let test = |_: &mut (), p: &[f64]| free(&index_of(p));
+                let ax = axes(dims);
+                let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+                let to_f = |c: &[usize]| c.iter().map(|x| *x as f64).collect::<Vec<f64>>();
+                let path = astar(&mut lat, &s, &g, &to_f(&s), &to_f(&g), &mut |_| 0.0);
+                assert_eq!(
+                    path.is_some(),
+                    connected,
+                    "dims {dims:?} seed {seed}: A* and BFS disagree"
+                );
+                if let Some(p) = path {
+                    found.0 += 1;
+                    assert_eq!(p[0], to_f(&s));
+                    assert_eq!(p[p.len() - 1], to_f(&g));
+                } else {
+                    found.1 += 1;
+                }
+            }
+        }
+        assert!(
+            found.0 > 0 && found.1 > 0,
+            "connected and disconnected cases: {found:?}"
+        );
+    }
 }
