@@ -156,7 +156,7 @@ impl Settings {
     ) -> PyResult<Self> {
         let d = CoreSettings::default();
         let s = CoreSettings {
-            search: SearchMode::from_name(search).map_err(bad_argument)?,
+            search: SearchMode::from_name(search).map_err(|e| bad_argument(e.to_string()))?,
             resolution_rad: resolution_deg.map_or(d.resolution_rad, f64::to_radians),
             t_steps: t_steps.unwrap_or(d.t_steps),
             clearance_m: clearance_m.unwrap_or(d.clearance_m),

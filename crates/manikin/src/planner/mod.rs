@@ -36,4 +36,6 @@ pub use control::{plan, plan_with};
 pub use problem::{Problem, ProblemError};
 pub use result::{Motion, PlanResult, PlanStats, PlanStatus, Progress, ProgressEntry, StageStats};
 pub use search::SearchFailure;
-pub use settings::{Projection, SearchMode, Settings, SettingsError, StrengthWeights};
+pub use settings::{
+    Projection, SearchMode, Settings, SettingsError, StrengthWeights, UnknownSearchMode,
+};

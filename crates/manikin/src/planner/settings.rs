@@ -18,15 +18,18 @@ pub enum SearchMode {
     Grid,
 }
 
+/// A name that is no search mode.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{0}` is not a search mode; use \"regions\" or \"grid\"")]
+pub struct UnknownSearchMode(pub String);
+
 impl SearchMode {
-    /// The mode a task file or a caller names (`"regions"`, `"grid"`), or why that is not one.
-    pub fn from_name(name: &str) -> Result<SearchMode, String> {
+    /// The mode a task file or a caller names (`"regions"`, `"grid"`).
+    pub fn from_name(name: &str) -> Result<SearchMode, UnknownSearchMode> {
         match name {
             "regions" => Ok(SearchMode::Regions),
             "grid" => Ok(SearchMode::Grid),
-            other => Err(format!(
-                "`{other}` is not a search mode; use \"regions\" or \"grid\""
-            )),
+            other => Err(UnknownSearchMode(other.to_string())),
         }
     }
 }

@@ -296,7 +296,8 @@ fn branches_of(spec: &TaskFile, figure: &Figure) -> Vec<BranchSpec> {
 
 /// The planner settings of `[planner]`, each value checked against its range.
 fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> {
-    let search = SearchMode::from_name(&p.search).map_err(|m| ctx.invalid("planner.search", m))?;
+    let search = SearchMode::from_name(&p.search)
+        .map_err(|e| ctx.invalid("planner.search", e.to_string()))?;
     let resolution = ctx.positive("planner.resolution_deg", p.resolution_deg)?;
     if resolution > 90.0 {
         return Err(ctx.invalid(
