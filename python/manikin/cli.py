@@ -150,7 +150,7 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 class _ProgressBars:
-    """One bar per planning stage (group, planar, playback), filled as each one finishes."""
+    """One bar per planning stage (group, planar, playback, refinement), filled as each one finishes."""
 
     def __init__(self, console: Console) -> None:
         from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
@@ -175,6 +175,12 @@ class _ProgressBars:
                 note = "[red]no path[/red]" if failed else (f"{cells:,} cells" if cells else "done")
                 if name == "playback":
                     note = "[red]check failed[/red]" if failed else "verified"
+                if name == "refinement":
+                    note = (
+                        "kept the played motion"
+                        if failed
+                        else (f"{cells:,} postures, verified" if cells else "off")
+                    )
                 self.progress.update(self.ids[i], completed=1, note=note)
 
 

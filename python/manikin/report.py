@@ -178,6 +178,7 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
                 + (", FAILED" if g.get("failed") else ""),
             )
         )
+    rows += quality_lines(motion)
     s = motion.get("strength") or {}
     if s:
         text = f"percentile {s['percentile']:g}, enforced {'yes' if s['enforced'] else 'no'}"
@@ -186,6 +187,63 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
             text += f"; peak {100 * pk['utilization']:.1f} % ({pk['dof']}, frame {pk['frame']})"
         text += f"; {s['frames_over_capacity']} frames over capacity"
         rows.append(("strength", text))
+    return rows
+
+
+def _quality_text(q: dict[str, Any]) -> str:
+    hands = ", ".join(
+        f"{h['link']} path {h['path_ratio']:.2f}x straight, peak {h['peak_speed_m_s']:.2f} m/s"
+        if isinstance(h.get("path_ratio"), (int, float))
+        else f"{h['link']} still"
+        for h in q.get("hands", [])
+        if isinstance(h, dict) and isinstance(h.get("peak_speed_m_s"), (int, float))
+    )
+    simult = q.get("simultaneity")
+    parts = [
+        f"{q['duration_s']:.2f} s",
+        hands or "no hands",
+        f"peak joint {q['peak_joint_speed_deg_s']:.0f} deg/s ({q.get('peak_joint_speed_dof', '?')})",
+        f"rest at ends {100 * q['start_speed_fraction']:.1f} % / "
+        f"{100 * q['end_speed_fraction']:.1f} % of peak",
+        "limbs together " + (f"{100 * simult:.0f} %" if isinstance(simult, (int, float)) else "n/a"),
+        f"near a limit {100 * q['near_limit_fraction']:.0f} % of the time",
+        f"smoothness (SPARC) {q['sparc']:.2f}",
+    ]
+    for h in q.get("held", []):
+        if isinstance(h, dict) and isinstance(h.get("max_tilt_deg"), (int, float)):
+            tol = h.get("tolerance_deg")
+            parts.append(
+                f"{h.get('object', '?')} tips {h['max_tilt_deg']:.0f} deg"
+                + (f" (allowed {tol:.0f})" if isinstance(tol, (int, float)) else "")
+            )
+    return "; ".join(parts)
+
+
+def quality_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
+    """The quality figures of the motion, and of the played motion before refinement."""
+    rows: list[tuple[str, str]] = []
+    keys = ("duration_s", "peak_joint_speed_deg_s", "start_speed_fraction", "end_speed_fraction")
+    keys += ("near_limit_fraction", "sparc")
+
+    def ok(q: Any) -> bool:
+        return isinstance(q, dict) and all(isinstance(q.get(k), (int, float)) for k in keys)
+
+    q = motion.get("quality")
+    if ok(q):
+        rows.append(("quality", _quality_text(q)))
+    r = motion.get("refinement")
+    if isinstance(r, dict):
+        if r.get("applied"):
+            text = (
+                f"refined: {r.get('points_before', '?')} -> {r.get('points_after', '?')} path points, "
+                f"{r.get('shortcuts_taken', '?')} of {r.get('shortcut_tries', '?')} shortcuts, "
+                f"{r.get('corners_rounded', '?')} corners rounded, {r.get('corners_kept', '?')} kept sharp"
+            )
+        else:
+            text = f"not refined: {r.get('reason', '?')}"
+        rows.append(("refinement", text))
+        if ok(r.get("before")):
+            rows.append(("  before", _quality_text(r["before"])))
     return rows
 
 

@@ -114,7 +114,9 @@ def test_the_enforced_plan_stays_within_strength_and_is_verified_by_coal(plans: 
 
 
 def test_a_comfort_weight_lowers_the_mean_utilization_of_the_lift(tmp_path: Path) -> None:
-    """The default figure lifting 5 kg in each hand, comfort weight 0 against 5."""
+    """The default figure lifting 5 kg in each hand, comfort weight 0 against 5: the search's
+    comfort term (report 11.2.2) steers the planned path, so the motion compared is the one played
+    back from the plan, before the refinement (which does not weigh comfort)."""
     means = {}
     for w in ("0", "5"):
         out = tmp_path / f"w{w}"
@@ -125,7 +127,12 @@ def test_a_comfort_weight_lowers_the_mean_utilization_of_the_lift(tmp_path: Path
             str(out),
             "--quiet",
             *_sets(
-                ["scene.objects[0].mass_kg=5", "scene.objects[1].mass_kg=5", f"strength.comfort_weight={w}"]
+                [
+                    "scene.objects[0].mass_kg=5",
+                    "scene.objects[1].mass_kg=5",
+                    f"strength.comfort_weight={w}",
+                    "motion.refine=false",
+                ]
             ),
         )
         assert r.code == 0, (r.code, r.err)

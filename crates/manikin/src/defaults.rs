@@ -49,3 +49,8 @@ pub const PLAYBACK_FRAMES: usize = 120;
 pub const PLANAR_RESOLUTION_M: f64 = 0.05;
 /// Default heading nodes per turn of the Planar algorithm (10 degrees apart).
 pub const PLANAR_HEADING_STEPS: usize = 36;
+
+/// Default shortcuts tried by the refinement (`[motion] shortcut_tries`). Random shortcutting
+/// (Geraerts & Overmars 2007, "Creating high-quality paths for motion planning", IJRR 26(8))
+/// removes most detours in the first hundred tries; each try costs one segment check.
+pub const SHORTCUT_TRIES: usize = 200;

@@ -283,7 +283,10 @@ fn the_control_algorithm_keeps_siblings_consistent_report_fig_10() {
         dof("elbow_r_flexion"),
         dof("elbow_l_flexion"),
     );
-    let r = plan(&task.problem, &task.settings);
+    // The frames as played back from the chain (the refinement would move them off it).
+    let mut settings = task.settings.clone();
+    settings.motion.refine = false;
+    let r = plan(&task.problem, &settings);
     assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.status);
     let m = r.motion.expect("motion");
     assert!(m.verified, "{:?}", m.first_contact);
@@ -434,4 +437,69 @@ fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
             .iter()
             .all(|g| !g.failed && g.lookahead_weight == LOOKAHEAD_LADDER[1].0));
     }
+}
+
+/// The whole-body refinement (report 11.4) on `walk-around`: the refined motion replaces the
+/// played one, is verified, starts and ends at the start and goal at rest, has one smooth
+/// speed peak (spectral arc length at or above -2), keeps hands and joints within the speed
+/// limits, moves the limbs together, and every frame step stays within one frame step.
+#[test]
+fn the_refined_walk_is_smooth_verified_and_at_rest_at_both_ends() {
+    use manikin::cspace::FRAME_STEP;
+    use manikin::planner::quality::quality;
+    use manikin::planner::refine::{HAND_PEAK_M_S, JOINT_PEAK_RAD_S, WALK_PEAK_M_S};
+
+    let task = example("walk-around");
+    let r = plan(&task.problem, &task.settings);
+    assert_eq!(r.status, PlanStatus::Solved, "{:?}", r.status);
+    let m = r.motion.expect("motion");
+    let refinement = m.refinement.as_deref().expect("a refinement report");
+    assert!(refinement.applied, "{:?}", refinement.reason);
+    assert!(m.verified);
+    assert!(refinement.points_after < refinement.points_before / 10);
+    let q = quality(&task.problem, &m);
+    let before = &refinement.before;
+    assert!(
+        q.start_speed_fraction < 0.02 && q.end_speed_fraction < 0.02,
+        "{q:?}"
+    );
+    assert!(
+        q.sparc >= -2.0 && q.sparc > before.sparc,
+        "{} against {}",
+        q.sparc,
+        before.sparc
+    );
+    assert!(q.peak_joint_speed_deg_s.to_radians() <= JOINT_PEAK_RAD_S * 1.01);
+    // In the world a walking figure's hands move with the walk: the walk's peak, not the
+    // reach's, bounds them (within 1.5 m/s).
+    assert!(HAND_PEAK_M_S <= WALK_PEAK_M_S);
+    assert!(
+        q.hands.iter().all(|h| h.peak_speed_m_s <= 1.5),
+        "{:?}",
+        q.hands
+    );
+    assert!(
+        q.simultaneity.is_some_and(|s| s >= 0.6),
+        "{:?}",
+        q.simultaneity
+    );
+    let (first, last) = (&m.frames[0], &m.frames[m.frames.len() - 1]);
+    assert_eq!(first.q, task.problem.start.q);
+    assert_eq!(last.q, task.problem.goal.q);
+    assert!((last.root.x_m - task.problem.goal.root.x_m).abs() < 1e-9);
+    for w in m.frames.windows(2) {
+        assert!(FRAME_STEP.steps(&w[0], &w[1]) <= 1.0 + 1e-9);
+    }
+    // Times are even, from 0 to the duration.
+    let dt = m.times_s[1] - m.times_s[0];
+    assert!(m
+        .times_s
+        .windows(2)
+        .all(|w| ((w[1] - w[0]) - dt).abs() < 1e-9));
+    // Off, the played motion is kept as it was.
+    let mut off = task.settings.clone();
+    off.motion.refine = false;
+    let played = plan(&task.problem, &off).motion.expect("motion");
+    assert!(!played.refinement.as_deref().is_some_and(|r| r.applied));
+    assert_eq!(quality(&task.problem, &played), refinement.before);
 }

@@ -76,6 +76,24 @@ pub struct Held {
     pub link: LinkId,
     /// The object's pose in the holding link's frame.
     pub link_from_object: Transform,
+    /// Keep the object upright: the axis of the object (its frame) that points up where it is
+    /// picked up, and how far it may tip from vertical (rad). `None`: it may turn freely.
+    pub upright: Option<(Vec3, f64)>,
+}
+
+impl Held {
+    /// How far the held object's up axis tips from vertical at world pose `pose` (rad); 0 for a
+    /// hold without an up axis.
+    pub fn tilt(&self, pose: &Transform) -> f64 {
+        self.upright.map_or(0.0, |(axis, _)| {
+            (pose.rotation * axis).dot(Vec3::Z).clamp(-1.0, 1.0).acos()
+        })
+    }
+
+    /// Whether the held object at world pose `pose` is within its upright tolerance.
+    pub fn upright_at(&self, pose: &Transform) -> bool {
+        self.upright.is_none_or(|(_, tol)| self.tilt(pose) <= tol)
+    }
 }
 
 /// The figure's and the scene's colliders, ready for queries. Immutable and `Sync`.
@@ -491,6 +509,7 @@ mod tests {
             object: ObjectId::from_index(0),
             link: holder,
             link_from_object: Transform::IDENTITY,
+            upright: None,
         }]);
         match held {
             Ok(_) => panic!("a half-space held against the floor must be refused"),

@@ -7,6 +7,8 @@
 
 use serde::Serialize;
 
+use crate::planner::quality::{quality, Quality};
+use crate::planner::refine::Refinement;
 use crate::planner::{PlanResult, PlanStats, PlanStatus};
 use crate::planner::{Problem, Settings};
 
@@ -97,6 +99,11 @@ struct MotionFile<'a> {
     frames: Vec<Frame>,
     verification: Option<Verification<'a>>,
     strength: StrengthSummary<'a>,
+    /// The motion's quality figures (hand paths, speeds, simultaneity, joint limits, smoothness,
+    /// held-object tilt).
+    quality: Option<Quality>,
+    /// What the refinement did, and the played motion's quality figures before it.
+    refinement: Option<&'a Refinement>,
     statistics: &'a PlanStats,
 }
 
@@ -191,6 +198,8 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
                 .map(|(_, x)| x.name.as_str())
                 .collect(),
         },
+        quality: result.motion.as_ref().map(|m| quality(problem, m)),
+        refinement: result.motion.as_ref().and_then(|m| m.refinement.as_deref()),
         statistics: &result.stats,
     };
     let mut s =

@@ -299,7 +299,8 @@ mod tests {
         let mut data = KinematicsData::new(&figure);
         forward_kinematics(&figure, &start.root.transform(), &start.q, &mut data);
         let hand = figure.link_by_name("hand_l").expect("a left hand");
-        let at = data.world_from_link[hand.index()].translation;
+        let tip = figure.link(hand).tip_m + Vec3::new(0.0, 0.0, -0.05);
+        let at = data.world_from_link[hand.index()].transform_point(tip);
         let scene = Scene {
             objects: vec![
                 block("can", [0.03, 0.03, 0.06], at.to_array(), true),
@@ -315,6 +316,7 @@ mod tests {
             link: hand,
             link_from_object: data.world_from_link[hand.index()].inverse()
                 * scene.objects[0].world_from_object,
+            upright: Some((Vec3::Z, 0.5)),
         }];
         let model = StrengthModel::default_human(&figure, body.sex, 75.0, 1.75, 50.0);
         Problem::new("reach", figure, scene, holds, start, goal)
@@ -462,5 +464,31 @@ mod tests {
         let done =
             (cfg.q[elbow.index()] - s[elbow.index()]) / (g[elbow.index()] - s[elbow.index()]);
         assert!((done - 0.75).abs() < 1e-12, "{done}");
+    }
+
+    /// A held object with `keep_upright` is not free where it tips past its tolerance: the
+    /// can in the left hand (0.5 rad allowed) tipped by flexing the wrist.
+    #[test]
+    fn a_held_object_tipped_past_its_tolerance_is_not_free() {
+        let problem = reach_problem();
+        let fig = &problem.figure;
+        let links = ["forearm_l", "hand_l"].map(|n| fig.link_by_name(n).expect("link"));
+        let stage = Stage::new(fig, problem.world(), links.to_vec(), Vec::new(), false);
+        let hold = &problem.holds[0];
+        let mut ws = Workspace::new(fig, &problem.start);
+        let flexion = fig.dof_by_name("wrist_l_flexion").expect("dof");
+        let mut tilt_at = |deg: f64| {
+            ws.cfg.clone_from(&problem.start);
+            ws.cfg.q[flexion.index()] += deg.to_radians();
+            ws.update_kinematics(fig);
+            let tilt = hold.tilt(&problem.world().held_pose(hold, &ws.data));
+            (tilt, stage.free(&ws.data, 0.0))
+        };
+        let (t0, free0) = tilt_at(0.0);
+        assert!(t0 < 1e-6 && free0, "{t0}");
+        let (t1, free1) = tilt_at(20.0);
+        assert!(t1 > 0.2 && t1 < 0.5 && free1, "{t1}");
+        let (t2, free2) = tilt_at(60.0);
+        assert!(t2 > 0.5 && !free2, "{t2}");
     }
 }

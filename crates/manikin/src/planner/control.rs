@@ -19,6 +19,7 @@ use super::chain::{Chain, Level};
 use super::planar::{plan_planar, PlanarProblem};
 use super::playback;
 use super::problem::Problem;
+use super::refine;
 use super::result::{PlanResult, PlanStats, PlanStatus, Progress};
 use super::search::{Limits, SearchFailure, SearchStats};
 use super::sequential::{plan_branch, stage_stats, BranchFailure, BranchTry};
@@ -402,12 +403,22 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     stats.compute_time_s = t0.elapsed().as_secs_f64();
     totals(&mut stats, problem, root_moves);
 
-    // Playback.
+    // Playback, then the refinement (report 11.4).
     let t1 = Instant::now();
     progress.start("playback", 0);
-    let motion = playback::play(problem, settings, &chain, below, &mut stats);
+    let played = playback::play(problem, settings, &chain, below, &mut stats);
+    progress.finish(!played.verified, 0);
+    progress.start("refinement", 0);
+    let motion = refine::refine(problem, settings, played);
+    let refinement = motion.refinement.as_deref();
+    if let Some(r) = refinement {
+        stats.collision_checks += r.checks * problem.figure.links().len() as u64;
+    }
     stats.playback_time_s = t1.elapsed().as_secs_f64();
-    progress.finish(!motion.verified, 0);
+    progress.finish(
+        !motion.verified || refinement.is_some_and(|r| !r.applied && settings.motion.refine),
+        refinement.map_or(0, |r| r.checks),
+    );
     PlanResult {
         status: PlanStatus::Solved,
         motion: Some(motion),

@@ -25,6 +25,8 @@ pub mod control;
 pub mod planar;
 pub mod playback;
 pub mod problem;
+pub mod quality;
+pub mod refine;
 pub mod result;
 pub mod search;
 pub mod sequential;
@@ -37,5 +39,6 @@ pub use problem::{Problem, ProblemError};
 pub use result::{Motion, PlanResult, PlanStats, PlanStatus, Progress, ProgressEntry, StageStats};
 pub use search::SearchFailure;
 pub use settings::{
-    Projection, SearchMode, Settings, SettingsError, StrengthWeights, UnknownSearchMode,
+    MotionSettings, Projection, SearchMode, Settings, SettingsError, StrengthWeights,
+    UnknownSearchMode,
 };

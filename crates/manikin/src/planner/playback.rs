@@ -63,6 +63,7 @@ pub fn play(
         utilization: v.utilization,
         verified: v.first_contact.is_none(),
         first_contact: v.first_contact,
+        refinement: None,
     }
 }
 
@@ -108,17 +109,17 @@ fn frames_of(evaluate: impl Fn(f64, &mut Config), start: &Config, n: usize) -> V
 }
 
 /// What the verification of the frames found.
-struct Verification {
+pub(super) struct Verification {
     /// The first contact (frame index, fractional between frames), described.
-    first_contact: Option<(f64, String)>,
+    pub(super) first_contact: Option<(f64, String)>,
     /// Per frame, the least exact distance to the scene (m).
-    clearance_m: Vec<f64>,
+    pub(super) clearance_m: Vec<f64>,
     /// Per frame and DOF, the torque the posture and loads require (N m).
-    torque_nm: Vec<Vec<f64>>,
+    pub(super) torque_nm: Vec<Vec<f64>>,
     /// Per frame and DOF, that torque over the capacity.
-    utilization: Vec<Vec<Option<f64>>>,
+    pub(super) utilization: Vec<Vec<Option<f64>>>,
     /// Postures checked: the frames and the points between them.
-    samples: u64,
+    pub(super) samples: u64,
 }
 
 /// A frame's first contact, its clearance, its torques, and the points checked after it.
@@ -127,7 +128,7 @@ type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>, u64);
 /// Verification: every frame, and between consecutive frames as many evenly spaced points as
 /// path validation checks (VALIDATION_STEP), exact, margin 0, frames spread over the worker
 /// threads (results gathered in frame order); with each frame's clearance and torques.
-fn verify(problem: &Problem, out: &[Config]) -> Verification {
+pub(super) fn verify(problem: &Problem, out: &[Config]) -> Verification {
     use rayon::prelude::*;
     let (fig, world) = (&problem.figure, problem.world());
     let describe = |at: f64, c: &crate::collision::Contact| {

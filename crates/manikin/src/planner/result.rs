@@ -195,6 +195,8 @@ pub struct Motion {
     /// When not verified: where the first contact was found (the frame position, fractional
     /// between frames) and what touched what.
     pub first_contact: Option<(f64, String)>,
+    /// What the whole-body refinement did (`None` for the motion as played back, before it).
+    pub refinement: Option<Box<super::refine::Refinement>>,
 }
 
 /// What [`plan`] returns.

@@ -109,6 +109,33 @@ pub struct Settings {
     pub strength: StrengthWeights,
     /// Projection of each DOF not yet planned, in DOF order (missing entries: linear).
     pub projection: Vec<Projection>,
+    /// Refinement and timing of the played-back motion (`[motion]`).
+    pub motion: MotionSettings,
+}
+
+/// Refinement and timing of the motion (report 11.4; the task's `[motion]` table).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MotionSettings {
+    /// Whether the played-back path is refined (shortcut, smoothed, timed like a person's
+    /// movement); off, the motion is the Playback algorithm's, at an even pace.
+    pub refine: bool,
+    /// Shortcuts tried (work, not time: the same task and seed refine the same way).
+    pub shortcut_tries: usize,
+    /// The motion's duration (s); `None`: from the speed limits of `planner::refine`.
+    pub duration_s: Option<f64>,
+    /// Speed scale: 2 moves twice as fast (half the duration); applied after `duration_s`.
+    pub speed_scale: f64,
+}
+
+impl Default for MotionSettings {
+    fn default() -> Self {
+        MotionSettings {
+            refine: true,
+            shortcut_tries: crate::defaults::SHORTCUT_TRIES,
+            duration_s: None,
+            speed_scale: 1.0,
+        }
+    }
 }
 
 impl Default for Settings {
@@ -128,6 +155,7 @@ impl Default for Settings {
             planar_heading_steps: d::PLANAR_HEADING_STEPS,
             strength: StrengthWeights::default(),
             projection: Vec::new(),
+            motion: MotionSettings::default(),
         }
     }
 }
@@ -183,6 +211,10 @@ impl Settings {
         }
         if self.max_grid_cells < 1 {
             return err("max_grid_cells", "must be at least 1".into());
+        }
+        positive("motion.speed_scale", self.motion.speed_scale)?;
+        if let Some(d) = self.motion.duration_s {
+            positive("motion.duration_s", d)?;
         }
         if let Some(b) = self.planar_bounds_m {
             if b.iter().any(|x| !x.is_finite()) || b[0] >= b[2] || b[1] >= b[3] {

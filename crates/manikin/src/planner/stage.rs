@@ -357,6 +357,9 @@ impl Stage<'_> {
             }
         }
         for (h, moved) in &self.held {
+            if *moved && !h.upright_at(&self.world.held_pose(h, data)) {
+                return false;
+            }
             *n += 1;
             let hit = if *moved {
                 // Moved with this stage: against the scene, the links, the other held objects.

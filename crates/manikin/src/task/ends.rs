@@ -71,11 +71,17 @@ pub(super) fn ends_of(
     forward_kinematics(figure, &start.root.transform(), &start.q, &mut data);
     let holds: Vec<Held> = held_names
         .iter()
-        .map(|(object, link)| Held {
-            object: *object,
-            link: *link,
-            link_from_object: data.world_from_link[link.index()].inverse()
-                * scene.object(*object).world_from_object,
+        .zip(&spec.holds)
+        .map(|((object, link), h)| {
+            let world_from_object = scene.object(*object).world_from_object;
+            // The object's own axis that points up where it is picked up.
+            let up = world_from_object.rotation.inverse() * Vec3::Z;
+            Held {
+                object: *object,
+                link: *link,
+                link_from_object: data.world_from_link[link.index()].inverse() * world_from_object,
+                upright: h.keep_upright_deg.map(|d| (up, d.to_radians())),
+            }
         })
         .collect();
     let world = CollisionWorld::new(figure, scene)
@@ -214,6 +220,15 @@ fn held_names(
                     h.object
                 ),
             ));
+        }
+        if let Some(d) = h.keep_upright_deg {
+            let d = ctx.finite(&format!("{key}.keep_upright_deg"), d)?;
+            if !(0.0..180.0).contains(&d) {
+                return Err(ctx.invalid(
+                    &format!("{key}.keep_upright_deg"),
+                    format!("{d} deg is not a tilt tolerance; use 0 to under 180 degrees"),
+                ));
+            }
         }
         if held_names.iter().any(|(o, _)| *o == object) {
             return Err(ctx.invalid(

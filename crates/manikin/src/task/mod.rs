@@ -28,7 +28,7 @@ use thiserror::Error;
 
 use crate::cspace::{default_grouping, BranchSpec};
 use crate::model::{build_human, BodyParameters, Figure, ModelError, Sex};
-use crate::planner::{Problem, ProblemError, SearchMode, Settings};
+use crate::planner::{MotionSettings, Problem, ProblemError, SearchMode, Settings};
 use crate::scene::SceneError;
 use spec::TaskFile;
 use validate::Ctx;
@@ -207,6 +207,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
             _ => ctx.invalid("scene", e.to_string()),
         })?;
     let mut settings = settings_of(ctx, &spec.planner)?;
+    settings.motion = motion_of(ctx, &spec.motion)?;
     let strength = strength::strength_of(
         ctx,
         &spec.strength,
@@ -292,6 +293,19 @@ fn branches_of(spec: &TaskFile, figure: &Figure) -> Vec<BranchSpec> {
     }
     branches.retain(|b| !b.groups.is_empty());
     branches
+}
+
+/// The refinement and timing of `[motion]`.
+fn motion_of(ctx: &Ctx, m: &spec::MotionSpec) -> Result<MotionSettings, TaskError> {
+    Ok(MotionSettings {
+        refine: m.refine,
+        shortcut_tries: ctx.at_least("motion.shortcut_tries", m.shortcut_tries, 0)? as usize,
+        duration_s: match m.duration_s {
+            Some(d) => Some(ctx.positive("motion.duration_s", d)?),
+            None => None,
+        },
+        speed_scale: ctx.positive("motion.speed_scale", m.speed_scale)?,
+    })
 }
 
 /// The planner settings of `[planner]`, each value checked against its range.

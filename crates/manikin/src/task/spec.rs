@@ -39,6 +39,34 @@ pub struct TaskFile {
     /// Strength: percentile, enforcement, cost weights, capacities, forces, projection.
     #[serde(default)]
     pub strength: StrengthSpec,
+    /// Refinement and timing of the motion.
+    #[serde(default)]
+    pub motion: MotionSpec,
+}
+
+/// `[motion]`: the whole-body refinement after playback and the motion's timing (report 11.4).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MotionSpec {
+    /// Refine the played-back path (shortcut, smooth, time like a person's movement).
+    pub refine: bool,
+    /// Shortcuts the refinement tries.
+    pub shortcut_tries: i64,
+    /// The motion's duration (s); default: from the speed limits.
+    pub duration_s: Option<f64>,
+    /// Speed scale: 2 is twice as fast.
+    pub speed_scale: f64,
+}
+
+impl Default for MotionSpec {
+    fn default() -> Self {
+        MotionSpec {
+            refine: true,
+            shortcut_tries: crate::defaults::SHORTCUT_TRIES as i64,
+            duration_s: None,
+            speed_scale: 1.0,
+        }
+    }
 }
 
 /// `[strength]` (report section 11; DESIGN 9).
@@ -312,6 +340,8 @@ pub struct HoldSpec {
     pub object: String,
     /// The holding link.
     pub link: String,
+    /// Keep the object upright: how far it may tip from the way up it is picked up (deg).
+    pub keep_upright_deg: Option<f64>,
 }
 
 /// `[grouping]`.

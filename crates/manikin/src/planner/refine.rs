@@ -1,0 +1,493 @@
+//! Whole-body refinement after playback (report section 11.4, "Finding a smooth optimal path"):
+//! the played-back path is a feasible path in the figure's full configuration space; it is
+//! shortened, smoothed and timed like a person's movement, and verified again exactly.
+//!
+//! Entry point: [`refine`]. Steps:
+//! 1. **Shortcuts** (random shortcutting, Geraerts & Overmars 2007): two points of the path are
+//!    joined by the straight line in the full configuration space, every DOF and the root
+//!    moving together, when every point of it at the verification's step ([`VALIDATION_STEP`])
+//!    is free with the refinement's margin and no DOF's strength utilization rises above the
+//!    played motion's peak. Then each remaining corner is tried away once more, in order.
+//! 2. **Smoothing**: the corners become a uniform cubic B-spline with the kept points as
+//!    control points (continuous velocity and acceleration in the spline's parameter), its ends
+//!    clamped to the start and the goal. A span of the curve that is not free makes the points
+//!    that shape it triple control points, which pulls the curve onto the checked straight
+//!    segments there; in the end every sample of the curve is free.
+//! 3. **Timing**: the curve is traversed with minimum-jerk timing of its arc length (Flash &
+//!    Hogan 1985, "The coordination of arm movements", J Neurosci 5(7)): the motion starts and
+//!    ends at rest with one speed peak, the bell-shaped speed profile of unhurried reaches
+//!    (Atkeson & Hollerbach 1985, J Neurosci 5(9)). Its duration is the shortest that keeps the
+//!    peak joint speed, hand speed and walking speed within [`JOINT_PEAK_RAD_S`],
+//!    [`HAND_PEAK_M_S`] and [`WALK_PEAK_M_S`], at least [`MIN_DURATION_S`]; `[motion]`
+//!    `duration_s` and `speed_scale` override it.
+//! 4. **Verification** of the frames as the played motion is verified (every frame and points
+//!    between at [`VALIDATION_STEP`], exact, margin 0). A refined motion that fails it, or whose
+//!    peak utilization is higher, is dropped and the played motion kept, with the reason.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::playback::{self, MIN_DURATION_S};
+use super::problem::Problem;
+use super::quality::{quality, Quality};
+use super::result::Motion;
+use super::settings::Settings;
+use super::stage::{usable_margin, Stage, Workspace};
+use crate::cspace::{heading_diff, Config, FRAME_STEP, VALIDATION_STEP};
+use crate::ids::{DofId, LinkId};
+use crate::kinematics::{forward_kinematics, KinematicsData};
+
+/// Peak joint speed of the timed motion (rad/s): the minimum-jerk peak (1.875 times the mean)
+/// of the unhurried 60 deg/s mean joint speed the played motion is timed at
+/// ([`playback::JOINT_SPEED_RAD_S`]).
+pub const JOINT_PEAK_RAD_S: f64 = MIN_JERK_PEAK * playback::JOINT_SPEED_RAD_S;
+/// Peak speed of a hand (m/s; relative to the root when the figure walks): a moderate reach. Aimed reaches peak above this; visual
+/// regulation of the limb happens near 1.0 m/s, before the peak (Tremblay et al. 2017, Exp
+/// Brain Res 235:29-40).
+pub const HAND_PEAK_M_S: f64 = 1.0;
+/// Peak walking speed of the root (m/s): a walk that starts and stops peaks no faster than the
+/// comfortable steady gait of adults, about 1.4 m/s (Bohannon 1997, Age Ageing 26:15-19, Table
+/// 2: comfortable gait speed 1.27 to 1.46 m/s from the twenties to the sixties); its mean is
+/// then 0.75 m/s, near the slow walk the played motion is timed at
+/// ([`playback::WALK_SPEED_M_S`]).
+pub const WALK_PEAK_M_S: f64 = 1.4;
+/// Peak over mean speed of minimum-jerk timing: `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` has speed
+/// `30τ²(1 − τ)²`, 1.875 at τ = 1/2.
+pub const MIN_JERK_PEAK: f64 = 1.875;
+/// Frames per second of the timed motion, at least.
+pub const FRAME_RATE_HZ: f64 = 60.0;
+
+/// What the refinement did.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Refinement {
+    /// Whether the refined motion replaced the played one.
+    pub applied: bool,
+    /// Why not, when it did not.
+    pub reason: Option<String>,
+    /// The clearance margin the shortcuts and the curve keep (m).
+    pub margin_m: f64,
+    /// Points of the played path, and of the path after shortcutting.
+    pub points_before: usize,
+    /// See `points_before`.
+    pub points_after: usize,
+    /// Shortcuts tried and taken.
+    pub shortcut_tries: usize,
+    /// See `shortcut_tries`.
+    pub shortcuts_taken: usize,
+    /// Corners of the shortcut path the curve rounds, and those it keeps sharp (where the
+    /// rounded curve was not free).
+    pub corners_rounded: usize,
+    /// See `corners_rounded`.
+    pub corners_kept: usize,
+    /// Postures checked by the refinement.
+    pub checks: u64,
+    /// The played motion's quality figures.
+    pub before: Quality,
+}
+
+/// Refines a played, verified motion (see the module docs). Returns the motion to keep (the
+/// refined one, or `played` when refinement is off or dropped), its `refinement` set.
+pub fn refine(problem: &Problem, settings: &Settings, played: Motion) -> Motion {
+    let (mut m, r) = refined(problem, settings, played);
+    m.refinement = Some(Box::new(r));
+    m
+}
+
+fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, Refinement) {
+    let before = quality(problem, &played);
+    let mut report = Refinement {
+        applied: false,
+        reason: None,
+        margin_m: 0.0,
+        points_before: played.frames.len(),
+        points_after: played.frames.len(),
+        shortcut_tries: 0,
+        shortcuts_taken: 0,
+        corners_rounded: 0,
+        corners_kept: 0,
+        checks: 0,
+        before,
+    };
+    if !settings.motion.refine {
+        report.reason = Some("refinement is off ([motion] refine = false)".into());
+        return (played, report);
+    }
+    if !played.verified || played.frames.len() < 2 {
+        report.reason = Some("the played motion is not verified".into());
+        return (played, report);
+    }
+    let peak = played.peak_utilization().map(|p| p.0);
+    let checker = Checker::new(problem, settings, &played, peak);
+    report.margin_m = checker.margin;
+
+    let mut points = played.frames.clone();
+    shortcut(&checker, settings, &mut points, &mut report);
+    report.points_after = points.len();
+    let samples = smooth(&checker, &points, &mut report);
+    report.checks = checker.checks.get();
+    let frames = timed(problem, settings, &samples);
+
+    let v = playback::verify(problem, &frames.0);
+    let refined = Motion {
+        frame_time_s: frames.1[frames.1.len() - 1] / (frames.0.len().max(2) - 1) as f64,
+        times_s: frames.1,
+        frames: frames.0,
+        clearance_m: v.clearance_m,
+        torque_nm: v.torque_nm,
+        utilization: v.utilization,
+        verified: v.first_contact.is_none(),
+        first_contact: v.first_contact,
+        refinement: None,
+    };
+    if let Some((at, what)) = &refined.first_contact {
+        report.reason = Some(format!(
+            "the refined motion failed verification at frame {at:.2} ({what})"
+        ));
+        return (played, report);
+    }
+    let new_peak = refined.peak_utilization().map(|p| p.0);
+    if let (Some(a), Some(b)) = (peak, new_peak) {
+        if b > a + 1e-9 {
+            report.reason = Some(format!(
+                "the refined motion's peak utilization {b:.3} is over the played one's {a:.3}"
+            ));
+            return (played, report);
+        }
+    }
+    report.applied = true;
+    (refined, report)
+}
+
+/// The whole figure's free-posture rule for the refinement: every link against the scene and
+/// (allowed pairs aside) against the other links, the held objects, at the margin; and no
+/// DOF's utilization over the played motion's peak.
+struct Checker<'a> {
+    problem: &'a Problem,
+    stage: Stage<'a>,
+    margin: f64,
+    peak: Option<f64>,
+    ws: std::cell::RefCell<Workspace>,
+    checks: std::cell::Cell<u64>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(problem: &'a Problem, settings: &Settings, played: &Motion, peak: Option<f64>) -> Self {
+        let fig = &problem.figure;
+        let all: Vec<LinkId> = (0..fig.links().len()).map(LinkId::from_index).collect();
+        let stage = Stage::new(fig, problem.world(), all, Vec::new(), true);
+        let mut checker = Checker {
+            problem,
+            stage,
+            margin: 0.0,
+            peak,
+            ws: std::cell::RefCell::new(Workspace::new(fig, &problem.start)),
+            checks: std::cell::Cell::new(0),
+        };
+        // Half the planner's clearance (the margin its paths keep between lattice nodes), less
+        // where every frame of the played motion does not keep it.
+        let (first, last) = (&played.frames[0], &played.frames[played.frames.len() - 1]);
+        checker.margin = usable_margin(0.5 * settings.clearance_m, |m| {
+            checker.free_at(first, m) && checker.free_at(last, m)
+        });
+        checker
+    }
+
+    fn free_at(&self, c: &Config, margin: f64) -> bool {
+        self.checks.set(self.checks.get() + 1);
+        let mut ws = self.ws.borrow_mut();
+        ws.cfg.clone_from(c);
+        ws.update_kinematics(&self.problem.figure);
+        if !self.stage.free(&ws.data, margin) {
+            return false;
+        }
+        let Some(peak) = self.peak else {
+            return true;
+        };
+        let fig = &self.problem.figure;
+        let Workspace { data, tau, .. } = &mut *ws;
+        crate::strength::required_torque(fig, data, &self.problem.loads, tau);
+        let model = &self.problem.strength;
+        !tau.iter().enumerate().any(|(d, t)| {
+            model
+                .utilization(DofId::from_index(d), c.q[d], *t)
+                .is_some_and(|u| u > peak + 1e-9)
+        })
+    }
+
+    fn free(&self, c: &Config) -> bool {
+        self.free_at(c, self.margin)
+    }
+
+    /// Whether the straight segment from `a` to `b` is free at the verification's step; its
+    /// points are tried coarse to fine (the midpoint first), so a blocked segment fails early.
+    fn segment_free(&self, a: &Config, b: &Config) -> bool {
+        let n = VALIDATION_STEP.steps(a, b).ceil().max(1.0) as usize;
+        let mut c = a.clone();
+        let mut stride = n.next_power_of_two();
+        let mut seen = vec![false; n + 1];
+        (seen[0], seen[n]) = (true, true);
+        while stride >= 1 {
+            let mut k = stride;
+            while k < n {
+                if !seen[k] {
+                    seen[k] = true;
+                    c.set_between(a, b, k as f64 / n as f64);
+                    if !self.free(&c) {
+                        return false;
+                    }
+                }
+                k += stride;
+            }
+            stride /= 2;
+        }
+        true
+    }
+}
+
+/// Step 1: random shortcuts between points of `points` (seeded by the plan's seed), then each
+/// remaining corner tried away in order.
+fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r: &mut Refinement) {
+    let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ 0x05ee_d0f5_c0c7);
+    for _ in 0..settings.motion.shortcut_tries {
+        if points.len() < 3 {
+            break;
+        }
+        r.shortcut_tries += 1;
+        let i = rng.random_range(0..points.len() - 2);
+        let j = rng.random_range(i + 2..points.len());
+        if checker.segment_free(&points[i], &points[j]) {
+            points.drain(i + 1..j);
+            r.shortcuts_taken += 1;
+        }
+    }
+    let mut k = 1;
+    while k + 1 < points.len() {
+        if checker.segment_free(&points[k - 1], &points[k + 1]) {
+            points.remove(k);
+        } else {
+            k += 1;
+        }
+    }
+}
+
+/// Step 2: the uniform cubic B-spline over `points` (ends clamped by tripling), sampled at the
+/// verification's step; spans that are not free pull their corners sharp (see the module
+/// docs). Returns the samples, from the start to the goal exactly.
+fn smooth(checker: &Checker, points: &[Config], r: &mut Refinement) -> Vec<Config> {
+    // Headings unwrapped along the points, so that the blend turns the short way.
+    let mut pts: Vec<Config> = points.to_vec();
+    for k in 1..pts.len() {
+        let h = pts[k - 1].root.heading_rad
+            + heading_diff(points[k - 1].root.heading_rad, points[k].root.heading_rad);
+        pts[k].root.heading_rad = h;
+    }
+    let n = pts.len();
+    // Multiplicity of each point as a control point: 3 clamps the curve to it.
+    let mut mult = vec![1usize; n];
+    (mult[0], mult[n - 1]) = (3, 3);
+    loop {
+        let controls: Vec<usize> = (0..n)
+            .flat_map(|i| std::iter::repeat_n(i, mult[i]))
+            .collect();
+        let mut samples = vec![points[0].clone()];
+        let mut blocked: Option<usize> = None;
+        for span in 0..controls.len() - 3 {
+            let c = &controls[span..span + 4];
+            let polygon: f64 = c
+                .windows(2)
+                .map(|w| VALIDATION_STEP.steps(&pts[w[0]], &pts[w[1]]))
+                .sum();
+            let m = polygon.ceil().max(1.0) as usize;
+            for k in 1..=m {
+                let u = k as f64 / m as f64;
+                let mut q = blend(&pts, c, u);
+                q.root.heading_rad = wrap(q.root.heading_rad);
+                if span + 4 == controls.len() && k == m {
+                    q = points[n - 1].clone();
+                }
+                if !checker.free(&q) {
+                    blocked = Some(span);
+                    break;
+                }
+                samples.push(q);
+            }
+            if blocked.is_some() {
+                break;
+            }
+        }
+        let Some(span) = blocked else {
+            r.corners_kept = mult[1..n - 1].iter().filter(|m| **m == 3).count();
+            r.corners_rounded = n.saturating_sub(2) - r.corners_kept;
+            return samples;
+        };
+        // The points that shape the span become sharp corners.
+        let before: usize = mult.iter().sum();
+        for &i in &controls[span..span + 4] {
+            mult[i] = 3;
+        }
+        if mult.iter().sum::<usize>() == before {
+            // Every point shaping it is already sharp: the span is a checked segment, free at
+            // the margin; it blocked only by rounding. Keep the polyline itself.
+            r.corners_kept = n.saturating_sub(2);
+            r.corners_rounded = 0;
+            return points.to_vec();
+        }
+    }
+}
+
+/// The B-spline point at `u` of the span with control points `c` (indices into `pts`).
+fn blend(pts: &[Config], c: &[usize], u: f64) -> Config {
+    let w = [
+        (1.0 - u).powi(3) / 6.0,
+        (3.0 * u.powi(3) - 6.0 * u * u + 4.0) / 6.0,
+        (-3.0 * u.powi(3) + 3.0 * u * u + 3.0 * u + 1.0) / 6.0,
+        u.powi(3) / 6.0,
+    ];
+    let mut q = pts[c[1]].clone();
+    for (d, x) in q.q.iter_mut().enumerate() {
+        *x = (0..4).map(|i| w[i] * pts[c[i]].q[d]).sum();
+    }
+    let root = |f: fn(&Config) -> f64| (0..4).map(|i| w[i] * f(&pts[c[i]])).sum::<f64>();
+    q.root.x_m = root(|p| p.root.x_m);
+    q.root.y_m = root(|p| p.root.y_m);
+    q.root.z_m = root(|p| p.root.z_m);
+    q.root.heading_rad = root(|p| p.root.heading_rad);
+    q
+}
+
+fn wrap(h: f64) -> f64 {
+    let t = std::f64::consts::TAU;
+    let w = h.rem_euclid(t);
+    if w > std::f64::consts::PI {
+        w - t
+    } else {
+        w
+    }
+}
+
+/// Step 3: the frames and their times: the samples' polyline traversed by minimum-jerk timing
+/// of its arc length (joints in rad, root in m, heading in rad), for the duration of the module
+/// docs, at [`FRAME_RATE_HZ`] or more, and at most one [`FRAME_STEP`] apart.
+fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Config>, Vec<f64>) {
+    let mut arc = vec![0.0];
+    for w in samples.windows(2) {
+        let dq: f64 = w[0]
+            .q
+            .iter()
+            .zip(&w[1].q)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum();
+        let dr = (w[1].root.x_m - w[0].root.x_m).hypot(w[1].root.y_m - w[0].root.y_m);
+        let dh = heading_diff(w[0].root.heading_rad, w[1].root.heading_rad);
+        arc.push(arc[arc.len() - 1] + (dq + dr * dr + dh * dh).sqrt());
+    }
+    let total = arc[arc.len() - 1];
+    let at = |s: f64| {
+        let j = arc
+            .partition_point(|x| *x <= s)
+            .saturating_sub(1)
+            .min(samples.len() - 2);
+        let span = arc[j + 1] - arc[j];
+        let f = if span > 0.0 {
+            ((s - arc[j]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut c = samples[j].clone();
+        c.set_between(&samples[j], &samples[j + 1], f);
+        c
+    };
+    let frames_at = |n: usize| -> Vec<Config> {
+        if samples.len() < 2 || total <= 0.0 {
+            return vec![samples[0].clone(), samples[samples.len() - 1].clone()];
+        }
+        let mut f: Vec<Config> = (0..n)
+            .map(|k| {
+                let tau = k as f64 / (n - 1) as f64;
+                at(total * tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau))
+            })
+            .collect();
+        f[0] = samples[0].clone();
+        f[n - 1] = samples[samples.len() - 1].clone();
+        f
+    };
+    // Peaks at a duration of 1 s; speeds scale as 1 / duration.
+    let probe = frames_at(400);
+    let dt = 1.0 / 399.0;
+    let (joint, hand, walk) = peaks(problem, &probe, dt);
+    let mut duration = (joint / JOINT_PEAK_RAD_S)
+        .max(hand / HAND_PEAK_M_S)
+        .max(walk / WALK_PEAK_M_S)
+        .max(MIN_DURATION_S);
+    if let Some(d) = settings.motion.duration_s {
+        duration = d;
+    }
+    duration /= settings.motion.speed_scale;
+    let mut n = ((duration * FRAME_RATE_HZ).ceil() as usize + 1).max(settings.playback_frames);
+    let mut frames = frames_at(n);
+    while n < playback::MAX_FRAMES
+        && frames
+            .windows(2)
+            .any(|w| FRAME_STEP.steps(&w[0], &w[1]) > 1.0)
+    {
+        n = (2 * n - 1).min(playback::MAX_FRAMES);
+        frames = frames_at(n);
+    }
+    let n = frames.len();
+    let times = (0..n)
+        .map(|k| duration * k as f64 / (n - 1) as f64)
+        .collect();
+    (frames, times)
+}
+
+/// Peak joint speed (rad/s), hand-tip speed (m/s; in the root frame when the root moves) and
+/// root speed (m/s) of frames `dt` apart.
+fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64) {
+    let fig = &problem.figure;
+    let hands: Vec<usize> = fig
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.name.starts_with("hand"))
+        .map(|(i, _)| i)
+        .collect();
+    // A walking figure's hands are limited in its root frame: their reach, not the walk.
+    let r0 = frames[0].root;
+    let walks = frames.iter().any(|c| {
+        (c.root.x_m - r0.x_m).hypot(c.root.y_m - r0.y_m) > 0.01
+            || heading_diff(c.root.heading_rad, r0.heading_rad).abs() > 0.02
+    });
+    let mut data = KinematicsData::new(fig);
+    let mut tips: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
+    for c in frames {
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        let frame = if walks {
+            c.root.transform().inverse()
+        } else {
+            crate::geometry::Transform::IDENTITY
+        };
+        tips.push(
+            hands
+                .iter()
+                .map(|&l| {
+                    frame.transform_point(
+                        data.world_from_link[l].transform_point(fig.links()[l].tip_m),
+                    )
+                })
+                .collect(),
+        );
+    }
+    let (mut joint, mut hand, mut walk) = (0.0f64, 0.0f64, 0.0f64);
+    for (w, t) in frames.windows(2).zip(tips.windows(2)) {
+        for (a, b) in w[0].q.iter().zip(&w[1].q) {
+            joint = joint.max((b - a).abs() / dt);
+        }
+        for (a, b) in t[0].iter().zip(&t[1]) {
+            hand = hand.max((*b - *a).length() / dt);
+        }
+        let dr = (w[1].root.x_m - w[0].root.x_m).hypot(w[1].root.y_m - w[0].root.y_m);
+        walk = walk.max(dr / dt);
+    }
+    (joint, hand, walk)
+}
