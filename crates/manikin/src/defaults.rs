@@ -54,3 +54,7 @@ pub const PLANAR_HEADING_STEPS: usize = 36;
 /// (Geraerts & Overmars 2007, "Creating high-quality paths for motion planning", IJRR 26(8))
 /// removes most detours in the first hundred tries; each try costs one segment check.
 pub const SHORTCUT_TRIES: usize = 200;
+/// Default most sweeps of the refinement's path relaxation (`[motion] relax_sweeps`): the
+/// path tightens most in the first sweeps (measured on the examples, 10 sweeps take 1 to 3 s and
+/// 40 sweeps 2 to 7 s for a few per cent more); each sweep checks every point and its segments.
+pub const RELAX_SWEEPS: usize = 10;

@@ -157,3 +157,53 @@ fn ik_reports_the_residual_of_an_unreachable_target() {
     );
     assert!(fig.limit_violations(&r.q).is_empty());
 }
+
+/// With `comfort`, of the postures that reach the target the solver returns the one of least
+/// discomfort (joints away from the ends of their ranges): on random reachable hand targets it
+/// is never less comfortable than the first posture found, and on some clearly more.
+#[test]
+fn comfortable_ik_keeps_joints_away_from_their_limits() {
+    use manikin::kinematics::ik::discomfort;
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let root = fig.standing_root(0.0, 0.0, 0.0).transform();
+    let rest = fig.posture("rest").expect("rest").q.clone();
+    let hand = fig.link_by_name("hand_r").expect("hand");
+    let mut data = KinematicsData::new(&fig);
+    let (mut better, mut compared) = (0, 0);
+    for trial in 0..12 {
+        let q_star = random_q(&fig, &mut rng);
+        forward_kinematics(&fig, &root, &q_star, &mut data);
+        let targets = [IkTarget {
+            link: hand,
+            point_local: fig.link(hand).tip_m,
+            position: data.world_point(hand, fig.link(hand).tip_m),
+            orientation: None,
+        }];
+        let solve_with = |comfort| {
+            let opts = IkOptions {
+                seed: trial,
+                attempts: 8,
+                comfort,
+                ..Default::default()
+            };
+            solve(&fig, &root, &rest, &targets, &opts, &mut |_| true)
+        };
+        let (first, comfy) = (solve_with(false), solve_with(true));
+        if !(first.accepted && comfy.accepted) {
+            continue;
+        }
+        compared += 1;
+        let (a, b) = (
+            discomfort(&fig, &first.q, &rest),
+            discomfort(&fig, &comfy.q, &rest),
+        );
+        assert!(b <= a + 1e-9, "trial {trial}: {b} against {a}");
+        assert!(comfy.converged && fig.limit_violations(&comfy.q).is_empty());
+        better += (b < 0.8 * a) as usize;
+    }
+    assert!(
+        compared >= 8 && better >= 2,
+        "{better} better of {compared}"
+    );
+}

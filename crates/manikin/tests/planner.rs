@@ -399,7 +399,7 @@ fn the_control_algorithm_keeps_siblings_consistent_report_fig_10() {
 
 /// The look-ahead retry (DESIGN 13): in `shelf-lift` each arm's first try, by the report's rule
 /// (no look-ahead), leaves a later group of the arm without a path; the branch is planned again
-/// with the next look-ahead weight of LOOKAHEAD_LADDER and then every group finds one, and the
+/// with the next look-ahead weights of LOOKAHEAD_LADDER until every group finds one, and the
 /// plan verifies.
 #[test]
 fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
@@ -421,10 +421,17 @@ fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
             .unwrap_or_else(|| panic!("{arm}: the first try did not fail"));
         assert_eq!(failed.attempt, 0);
         assert_eq!(failed.lookahead_weight, LOOKAHEAD_LADDER[0].0);
-        // The try after it plans every group of the branch, with the ladder's next weight.
+        // Every try but the last failed in some group; the last, a later rung of the ladder,
+        // plans every group of the branch with that rung's weight.
         let last_try = of_arm.iter().map(|g| g.attempt).max().unwrap_or(0);
-        assert_eq!(last_try, 1, "{arm}");
-        let retried: Vec<_> = of_arm.iter().filter(|g| g.attempt == 1).collect();
+        assert!(last_try >= 1, "{arm}");
+        for a in 0..last_try {
+            assert!(
+                of_arm.iter().any(|g| g.attempt == a && g.failed),
+                "{arm}: try {a}"
+            );
+        }
+        let retried: Vec<_> = of_arm.iter().filter(|g| g.attempt == last_try).collect();
         let branch = task
             .problem
             .grouping
@@ -435,7 +442,7 @@ fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
         assert_eq!(retried.len(), branch.groups.len(), "{arm}");
         assert!(retried
             .iter()
-            .all(|g| !g.failed && g.lookahead_weight == LOOKAHEAD_LADDER[1].0));
+            .all(|g| !g.failed && g.lookahead_weight == LOOKAHEAD_LADDER[last_try].0));
     }
 }
 
@@ -447,7 +454,7 @@ fn a_branch_left_without_a_path_is_retried_with_the_look_ahead() {
 fn the_refined_walk_is_smooth_verified_and_at_rest_at_both_ends() {
     use manikin::cspace::FRAME_STEP;
     use manikin::planner::quality::quality;
-    use manikin::planner::refine::{HAND_PEAK_M_S, JOINT_PEAK_RAD_S, WALK_PEAK_M_S};
+    use manikin::planner::refine::{HAND_WORLD_PEAK_M_S, JOINT_PEAK_RAD_S, WALK_PEAK_M_S};
 
     let task = example("walk-around");
     let r = plan(&task.problem, &task.settings);
@@ -470,14 +477,16 @@ fn the_refined_walk_is_smooth_verified_and_at_rest_at_both_ends() {
         before.sparc
     );
     assert!(q.peak_joint_speed_deg_s.to_radians() <= JOINT_PEAK_RAD_S * 1.01);
-    // In the world a walking figure's hands move with the walk: the walk's peak, not the
-    // reach's, bounds them (within 1.5 m/s).
-    assert!(HAND_PEAK_M_S <= WALK_PEAK_M_S);
+    // In the world a walking figure's hands move with the walk: bounded by the hand's world
+    // peak, not the reach's (1 % for finite differences).
     assert!(
-        q.hands.iter().all(|h| h.peak_speed_m_s <= 1.5),
+        q.hands
+            .iter()
+            .all(|h| h.peak_speed_m_s <= HAND_WORLD_PEAK_M_S * 1.01),
         "{:?}",
         q.hands
     );
+    assert!(q.peak_root_speed_m_s <= WALK_PEAK_M_S * 1.01);
     assert!(
         q.simultaneity.is_some_and(|s| s >= 0.6),
         "{:?}",

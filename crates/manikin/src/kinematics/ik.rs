@@ -49,6 +49,9 @@ pub struct IkOptions {
     pub seed: u64,
     /// The DOFs the solver may move; `None`: every DOF that moves a target link.
     pub active: Option<Vec<DofId>>,
+    /// Choose the most comfortable accepted posture of all attempts ([`discomfort`]) instead
+    /// of the first accepted one.
+    pub comfort: bool,
 }
 
 impl Default for IkOptions {
@@ -61,6 +64,7 @@ impl Default for IkOptions {
             attempts: defaults::IK_RESTARTS,
             seed: defaults::SEED,
             active: None,
+            comfort: false,
         }
     }
 }
@@ -118,6 +122,42 @@ struct Problem<'a> {
     targets: &'a [IkTarget],
     active: &'a [DofId],
     opts: &'a IkOptions,
+    /// Push away from the ends of the ranges while descending.
+    push: bool,
+}
+
+/// Within this of a limit a joint counts as near it (rad; 10 degrees).
+pub const COMFORT_MARGIN_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// How hard a joint at `q` is pushed away from the nearer end of its range: 0 farther than
+/// [`COMFORT_MARGIN_RAD`] from both ends, growing linearly to the margin at a limit (rad).
+fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
+    let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
+    if q < dof.lower_rad + m {
+        dof.lower_rad + m - q
+    } else if q > dof.upper_rad - m {
+        dof.upper_rad - m - q
+    } else {
+        0.0
+    }
+}
+
+/// The discomfort of a posture: for each DOF, the square of how far into the last
+/// [`COMFORT_MARGIN_RAD`] of its range it is (as a share of the margin), plus a tenth of its
+/// squared distance from `q_rest` (rad²). Perceived discomfort of a joint grows towards the end
+/// of its range of motion (Kee & Karwowski 2001, Ergonomics 44(6):614-648); the distance from
+/// the task's own posture keeps the choice near what the task asks.
+pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
+    figure
+        .dofs()
+        .iter()
+        .zip(q.iter().zip(q_rest))
+        .map(|(dof, (x, r))| {
+            let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
+            let into = limit_push(dof, *x).abs() / m.max(1e-9);
+            into * into + 0.1 * (x - r) * (x - r)
+        })
+        .sum()
 }
 
 /// One damped-least-squares descent from `q` (modified in place).
@@ -129,6 +169,7 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
         targets,
         active,
         opts,
+        ..
     } = *pb;
     let rows: usize = targets
         .iter()
@@ -185,11 +226,19 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
         // Null-space pull towards the rest posture: (I - J+ J) k (q_rest - q).
         // It fades out near the targets, where the damped projection would leak it into the error.
         let gain = 0.05 * ((pos + defaults::IK_ORIENTATION_WEIGHT_M * ori) / 0.05).min(1.0);
+        // With comfort, also away from the ends of each range (gradient projection of a
+        // joint-limit cost, Liegeois 1977, IEEE Trans. Syst. Man Cybern. 7(12)).
         let pull = DVector::from_iterator(
             n,
-            active
-                .iter()
-                .map(|d| gain * (q_rest[d.index()] - q[d.index()])),
+            active.iter().map(|d| {
+                let i = d.index();
+                let away = if pb.push {
+                    limit_push(figure.dof(*d), q[i])
+                } else {
+                    0.0
+                };
+                gain * (q_rest[i] - q[i]) + 2.0 * gain * away
+            }),
         );
         let jp = jac.transpose() * chol.solve(&(&jac * &pull));
         dq += pull - jp;
@@ -215,9 +264,10 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
 }
 
 /// Solves for joint angles that reach `targets`, starting from `q0`, within joint limits.
-/// `accept` is asked about every converged posture; the first it accepts is returned. When none
-/// is accepted, the converged posture nearest `q0` is returned with `accepted = false`; when none
-/// converged, the attempt with the smallest residual.
+/// `accept` is asked about every converged posture; the first it accepts is returned (with
+/// `opts.comfort`: every attempt runs, and the accepted one of least [`discomfort`] is
+/// returned). When none is accepted, the converged posture nearest `q0` is returned with
+/// `accepted = false`; when none converged, the attempt with the smallest residual.
 pub fn solve(
     figure: &Figure,
     world_from_root: &Transform,
@@ -237,16 +287,26 @@ pub fn solve(
     figure.clamp_to_limits(&mut q0c);
     let mut best_any: Option<IkResult> = None;
     let mut best_converged: Option<(f64, IkResult)> = None;
-    let attempts = opts.attempts.max(1);
+    let mut best_accepted: Option<(f64, IkResult)> = None;
+    // With comfort, each starting posture is descended twice: pushed away from the ends of the
+    // ranges, and not (the push can lead into a collision the plain descent avoids).
+    let starts = opts.attempts.max(1);
+    let attempts = if opts.comfort { 2 * starts } else { starts };
+    let mut init = q0c.clone();
     for attempt in 0..attempts {
-        let mut q = q0c.clone();
-        if attempt > 0 {
+        let (start, push) = if opts.comfort {
+            (attempt / 2, attempt % 2 == 0)
+        } else {
+            (attempt, false)
+        };
+        if start > 0 && (!opts.comfort || push) {
             for d in &active {
                 let dof = figure.dof(*d);
                 let u: f64 = rng.random();
-                q[d.index()] = dof.lower_rad + u * (dof.upper_rad - dof.lower_rad);
+                init[d.index()] = dof.lower_rad + u * (dof.upper_rad - dof.lower_rad);
             }
         }
+        let mut q = init.clone();
         let problem = Problem {
             figure,
             root: world_from_root,
@@ -254,6 +314,7 @@ pub fn solve(
             targets,
             active: &active,
             opts,
+            push,
         };
         let (pos, ori) = descend(&problem, &mut q, &mut data);
         let converged = pos <= opts.tolerance_m && ori <= opts.tolerance_rad;
@@ -268,7 +329,14 @@ pub fn solve(
         if converged {
             if accept(&result.q) {
                 result.accepted = true;
-                return result;
+                if !opts.comfort {
+                    return result;
+                }
+                let cost = discomfort(figure, &result.q, &q0c);
+                if best_accepted.as_ref().is_none_or(|(c, _)| cost < *c) {
+                    best_accepted = Some((cost, result.clone()));
+                }
+                continue;
             }
             let dist: f64 = result
                 .q
@@ -286,6 +354,10 @@ pub fn solve(
         if best_any.as_ref().is_none_or(|b| score(&result) < score(b)) {
             best_any = Some(result);
         }
+    }
+    if let Some((_, mut r)) = best_accepted {
+        r.attempts = attempts;
+        return r;
     }
     let mut out = best_converged
         .map(|(_, r)| r)

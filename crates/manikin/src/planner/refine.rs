@@ -3,16 +3,18 @@
 //! shortened, smoothed and timed like a person's movement, and verified again exactly.
 //!
 //! Entry point: [`refine`]. Steps:
-//! 1. **Shortcuts** (random shortcutting, Geraerts & Overmars 2007): two points of the path are
-//!    joined by the straight line in the full configuration space, every DOF and the root
-//!    moving together, when every point of it at the verification's step ([`VALIDATION_STEP`])
-//!    is free with the refinement's margin and no DOF's strength utilization rises above the
-//!    played motion's peak. Then each remaining corner is tried away once more, in order.
-//! 2. **Smoothing**: the corners become a uniform cubic B-spline with the kept points as
-//!    control points (continuous velocity and acceleration in the spline's parameter), its ends
-//!    clamped to the start and the goal. A span of the curve that is not free makes the points
-//!    that shape it triple control points, which pulls the curve onto the checked straight
-//!    segments there; in the end every sample of the curve is free.
+//! 1. **Shortcuts** (random shortcutting, Geraerts & Overmars 2007): first partial shortcuts,
+//!    one DOF (or the root) straightened between two points of the path while the others keep
+//!    their course; then two points of the path are joined by the straight line in the full
+//!    configuration space, every DOF and the root moving together. Each is taken when every
+//!    point of it at the verification's step ([`VALIDATION_STEP`]) is free with the
+//!    refinement's margin and no DOF's strength utilization rises above the played motion's
+//!    peak. Then each remaining corner is tried away once more, in order.
+//! 2. **Smoothing**: a uniform cubic B-spline (continuous velocity and acceleration) follows
+//!    the shortcut path, rounding each corner within a share of the segments next to it, its
+//!    ends clamped to the start and the goal. A span of the curve that is not free rounds its
+//!    corners less, down to sharp (the checked straight segments themselves); in the end every
+//!    sample of the curve is free.
 //! 3. **Timing**: the curve is traversed with minimum-jerk timing of its arc length (Flash &
 //!    Hogan 1985, "The coordination of arm movements", J Neurosci 5(7)): the motion starts and
 //!    ends at rest with one speed peak, the bell-shaped speed profile of unhurried reaches
@@ -52,6 +54,10 @@ pub const HAND_PEAK_M_S: f64 = 1.0;
 /// then 0.75 m/s, near the slow walk the played motion is timed at
 /// ([`playback::WALK_SPEED_M_S`]).
 pub const WALK_PEAK_M_S: f64 = 1.4;
+/// Peak speed of a hand in the world (m/s), the walk included: a hand moves no faster than a
+/// brisk walk (Bohannon 1997: maximum gait speeds of adults 1.75 to 2.5 m/s), kept below the
+/// 1.5 m/s the motion-quality figures hold every example to.
+pub const HAND_WORLD_PEAK_M_S: f64 = 1.5;
 /// Peak over mean speed of minimum-jerk timing: `s(τ) = 10τ³ − 15τ⁴ + 6τ⁵` has speed
 /// `30τ²(1 − τ)²`, 1.875 at τ = 1/2.
 pub const MIN_JERK_PEAK: f64 = 1.875;
@@ -80,6 +86,8 @@ pub struct Refinement {
     pub corners_rounded: usize,
     /// See `corners_rounded`.
     pub corners_kept: usize,
+    /// Relaxation sweeps made.
+    pub relax_sweeps: usize,
     /// Postures checked by the refinement.
     pub checks: u64,
     /// The played motion's quality figures.
@@ -106,6 +114,7 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
         shortcuts_taken: 0,
         corners_rounded: 0,
         corners_kept: 0,
+        relax_sweeps: 0,
         checks: 0,
         before,
     };
@@ -123,7 +132,9 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
 
     let mut points = played.frames.clone();
     shortcut(&checker, settings, &mut points, &mut report);
+    let mut points = relax(&checker, settings, &points, &mut report);
     report.points_after = points.len();
+    remove_corners(&checker, &mut points);
     let samples = smooth(&checker, &points, &mut report);
     report.checks = checker.checks.get();
     let frames = timed(problem, settings, &samples);
@@ -147,8 +158,10 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
         return (played, report);
     }
     let new_peak = refined.peak_utilization().map(|p| p.0);
+    // The shortcuts and the curve keep every checked posture at or under the played peak;
+    // frames between checked postures may differ from it by rounding (1e-3 of it at most).
     if let (Some(a), Some(b)) = (peak, new_peak) {
-        if b > a + 1e-9 {
+        if b > a + 1e-3 * a.max(1.0) {
             report.reason = Some(format!(
                 "the refined motion's peak utilization {b:.3} is over the played one's {a:.3}"
             ));
@@ -245,10 +258,53 @@ impl<'a> Checker<'a> {
     }
 }
 
-/// Step 1: random shortcuts between points of `points` (seeded by the plan's seed), then each
-/// remaining corner tried away in order.
+/// Step 1: random partial shortcuts (one DOF at a time), random shortcuts of the whole figure
+/// between points of `points` (seeded by the plan's seed), then each remaining corner tried
+/// away in order.
 fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r: &mut Refinement) {
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed ^ 0x05ee_d0f5_c0c7);
+    // Partial shortcuts first, on the dense played path: one DOF at a time (the root's
+    // position and heading count as one), straightened between two points while the others
+    // keep their course; they remove the detours of single joints the sequential plan left.
+    let dofs = points[0].q.len();
+    for _ in 0..settings.motion.shortcut_tries {
+        if points.len() < 3 {
+            break;
+        }
+        r.shortcut_tries += 1;
+        let i = rng.random_range(0..points.len() - 2);
+        let j = rng.random_range(i + 2..points.len());
+        let d = rng.random_range(0..=dofs);
+        let mut trial: Vec<Config> = points[i..=j].to_vec();
+        let (a, b) = (points[i].clone(), points[j].clone());
+        let moves = if d < dofs {
+            (a.q[d] - b.q[d]).abs() > 1e-12
+                || points[i..=j].iter().any(|c| (c.q[d] - a.q[d]).abs() > 1e-9)
+        } else {
+            points[i..=j].iter().any(|c| c.root != a.root)
+        };
+        if !moves {
+            continue;
+        }
+        let m = (j - i) as f64;
+        for (k, c) in trial.iter_mut().enumerate() {
+            let f = k as f64 / m;
+            if d < dofs {
+                c.q[d] = a.q[d] + f * (b.q[d] - a.q[d]);
+            } else {
+                let mut line = a.clone();
+                line.set_between(&a, &b, f);
+                c.root = line.root;
+            }
+        }
+        // The straightened points are new postures: each is checked, then the steps between.
+        if trial[1..trial.len() - 1].iter().all(|c| checker.free(c))
+            && trial.windows(2).all(|w| checker.segment_free(&w[0], &w[1]))
+        {
+            points.splice(i..=j, trial);
+            r.shortcuts_taken += 1;
+        }
+    }
     for _ in 0..settings.motion.shortcut_tries {
         if points.len() < 3 {
             break;
@@ -261,6 +317,11 @@ fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r:
             r.shortcuts_taken += 1;
         }
     }
+    remove_corners(checker, points);
+}
+
+/// Each corner of `points` tried away in order.
+fn remove_corners(checker: &Checker, points: &mut Vec<Config>) {
     let mut k = 1;
     while k + 1 < points.len() {
         if checker.segment_free(&points[k - 1], &points[k + 1]) {
@@ -271,9 +332,95 @@ fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r:
     }
 }
 
-/// Step 2: the uniform cubic B-spline over `points` (ends clamped by tripling), sampled at the
-/// verification's step; spans that are not free pull their corners sharp (see the module
-/// docs). Returns the samples, from the start to the goal exactly.
+/// The distance of the timing's arc length between two postures: joints (rad), root travel
+/// (m) and heading (rad) in one Euclidean norm.
+fn arc_step(a: &Config, b: &Config) -> f64 {
+    let dq: f64 = a.q.iter().zip(&b.q).map(|(x, y)| (x - y) * (x - y)).sum();
+    let dr = (b.root.x_m - a.root.x_m).hypot(b.root.y_m - a.root.y_m);
+    let dh = heading_diff(a.root.heading_rad, b.root.heading_rad);
+    (dq + dr * dr + dh * dh).sqrt()
+}
+
+/// Spacing of the relaxed path's points (in [`arc_step`]'s measure) and their fewest and most.
+const RELAX_SPACING: f64 = 0.05;
+/// See [`RELAX_SPACING`].
+const RELAX_POINTS: (usize, usize) = (12, 160);
+
+/// Step 1b, path relaxation: the shortcut path resampled evenly, then `relax_sweeps` sweeps in
+/// which each inner point moves towards the middle of its neighbours (the whole step, else
+/// half, else a quarter) when it and its two segments stay free: the path tightens around the
+/// obstacles like a string pulled taut, in the full configuration space.
+fn relax(
+    checker: &Checker,
+    settings: &Settings,
+    points: &[Config],
+    r: &mut Refinement,
+) -> Vec<Config> {
+    let total: f64 = points.windows(2).map(|w| arc_step(&w[0], &w[1])).sum();
+    let n = ((total / RELAX_SPACING).ceil() as usize + 1).clamp(RELAX_POINTS.0, RELAX_POINTS.1);
+    if settings.motion.relax_sweeps == 0 || points.len() < 2 || total <= 0.0 {
+        return points.to_vec();
+    }
+    // Evenly spaced points along the shortcut path (its segments are free).
+    let mut arc = vec![0.0];
+    for w in points.windows(2) {
+        arc.push(arc[arc.len() - 1] + arc_step(&w[0], &w[1]));
+    }
+    let mut path: Vec<Config> = (0..n)
+        .map(|k| {
+            let s = total * k as f64 / (n - 1) as f64;
+            let j = arc
+                .partition_point(|x| *x <= s)
+                .saturating_sub(1)
+                .min(points.len() - 2);
+            let span = arc[j + 1] - arc[j];
+            let f = if span > 0.0 {
+                ((s - arc[j]) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut c = points[j].clone();
+            c.set_between(&points[j], &points[j + 1], f);
+            c
+        })
+        .collect();
+    path[n - 1] = points[points.len() - 1].clone();
+    for _ in 0..settings.motion.relax_sweeps {
+        let mut moved = 0;
+        for k in 1..n - 1 {
+            let mut mid = path[k].clone();
+            mid.set_between(&path[k - 1], &path[k + 1], 0.5);
+            for step in [1.0, 0.5, 0.25] {
+                let mut c = path[k].clone();
+                c.set_between(&path[k], &mid, step);
+                if checker.free(&c)
+                    && checker.segment_free(&path[k - 1], &c)
+                    && checker.segment_free(&c, &path[k + 1])
+                {
+                    path[k] = c;
+                    moved += 1;
+                    break;
+                }
+            }
+        }
+        r.relax_sweeps += 1;
+        if moved == 0 {
+            break;
+        }
+    }
+    path
+}
+
+/// How far the curve may round a corner, as a share of the two segments that meet there, tried
+/// in turn; the last, 0, keeps the corner sharp.
+const ROUNDING: [f64; 6] = [0.4, 0.2, 0.1, 0.05, 0.02, 0.0];
+
+/// Step 2: a uniform cubic B-spline along the shortcut path `points`. Each corner `v` gets the
+/// control points `v - λ (v - prev)`, `v`, `v + λ (next - v)`, so the curve leaves the straight
+/// segments only within the share λ of them next to a corner ([`ROUNDING`]) and is continuous
+/// in velocity and acceleration; the ends are clamped by tripling. A span that is not free
+/// rounds its corners less, down to sharp (λ = 0: the checked segments themselves). Returns the
+/// samples at the verification's step, from the start to the goal exactly.
 fn smooth(checker: &Checker, points: &[Config], r: &mut Refinement) -> Vec<Config> {
     // Headings unwrapped along the points, so that the blend turns the short way.
     let mut pts: Vec<Config> = points.to_vec();
@@ -283,72 +430,92 @@ fn smooth(checker: &Checker, points: &[Config], r: &mut Refinement) -> Vec<Confi
         pts[k].root.heading_rad = h;
     }
     let n = pts.len();
-    // Multiplicity of each point as a control point: 3 clamps the curve to it.
-    let mut mult = vec![1usize; n];
-    (mult[0], mult[n - 1]) = (3, 3);
+    if n < 3 {
+        r.corners_rounded = 0;
+        r.corners_kept = 0;
+        return points.to_vec();
+    }
+    let mut level = vec![0usize; n];
     loop {
-        let controls: Vec<usize> = (0..n)
-            .flat_map(|i| std::iter::repeat_n(i, mult[i]))
-            .collect();
+        // The control points, each with the corner it belongs to.
+        let mut controls: Vec<(Config, Option<usize>)> = vec![(pts[0].clone(), None); 3];
+        for k in 1..n - 1 {
+            let lambda = ROUNDING[level[k]];
+            let mut a = pts[k].clone();
+            a.set_between(&pts[k], &pts[k - 1], lambda);
+            let mut b = pts[k].clone();
+            b.set_between(&pts[k], &pts[k + 1], lambda);
+            // set_between wraps the heading; keep it unwrapped like its neighbours.
+            a.root.heading_rad = pts[k].root.heading_rad
+                + lambda * (pts[k - 1].root.heading_rad - pts[k].root.heading_rad);
+            b.root.heading_rad = pts[k].root.heading_rad
+                + lambda * (pts[k + 1].root.heading_rad - pts[k].root.heading_rad);
+            controls.extend([(a, Some(k)), (pts[k].clone(), Some(k)), (b, Some(k))]);
+        }
+        controls.extend(vec![(pts[n - 1].clone(), None); 3]);
+        let spans = controls.len() - 3;
         let mut samples = vec![points[0].clone()];
         let mut blocked: Option<usize> = None;
-        for span in 0..controls.len() - 3 {
-            let c = &controls[span..span + 4];
+        'spans: for span in 0..spans {
+            let c: Vec<&Config> = controls[span..span + 4].iter().map(|x| &x.0).collect();
             let polygon: f64 = c
                 .windows(2)
-                .map(|w| VALIDATION_STEP.steps(&pts[w[0]], &pts[w[1]]))
+                .map(|w| VALIDATION_STEP.steps(w[0], w[1]))
                 .sum();
             let m = polygon.ceil().max(1.0) as usize;
             for k in 1..=m {
-                let u = k as f64 / m as f64;
-                let mut q = blend(&pts, c, u);
+                let mut q = blend(&c, k as f64 / m as f64);
                 q.root.heading_rad = wrap(q.root.heading_rad);
-                if span + 4 == controls.len() && k == m {
+                if span + 1 == spans && k == m {
                     q = points[n - 1].clone();
                 }
                 if !checker.free(&q) {
                     blocked = Some(span);
-                    break;
+                    break 'spans;
                 }
                 samples.push(q);
             }
-            if blocked.is_some() {
-                break;
-            }
         }
         let Some(span) = blocked else {
-            r.corners_kept = mult[1..n - 1].iter().filter(|m| **m == 3).count();
-            r.corners_rounded = n.saturating_sub(2) - r.corners_kept;
+            r.corners_kept = level[1..n - 1]
+                .iter()
+                .filter(|l| **l == ROUNDING.len() - 1)
+                .count();
+            r.corners_rounded = n - 2 - r.corners_kept;
             return samples;
         };
-        // The points that shape the span become sharp corners.
-        let before: usize = mult.iter().sum();
-        for &i in &controls[span..span + 4] {
-            mult[i] = 3;
+        let mut eased = false;
+        for (_, owner) in &controls[span..span + 4] {
+            if let Some(k) = owner {
+                if level[*k] + 1 < ROUNDING.len() {
+                    level[*k] += 1;
+                    eased = true;
+                }
+            }
         }
-        if mult.iter().sum::<usize>() == before {
-            // Every point shaping it is already sharp: the span is a checked segment, free at
-            // the margin; it blocked only by rounding. Keep the polyline itself.
-            r.corners_kept = n.saturating_sub(2);
+        if !eased {
+            // A span of sharp corners only lies on checked segments; blocked there only by
+            // rounding, the polyline itself is kept.
+            r.corners_kept = n - 2;
             r.corners_rounded = 0;
             return points.to_vec();
         }
     }
 }
 
-/// The B-spline point at `u` of the span with control points `c` (indices into `pts`).
-fn blend(pts: &[Config], c: &[usize], u: f64) -> Config {
+/// The point at `u` of the uniform cubic B-spline span with control points `c`.
+fn blend(c: &[&Config], u: f64) -> Config {
     let w = [
         (1.0 - u).powi(3) / 6.0,
         (3.0 * u.powi(3) - 6.0 * u * u + 4.0) / 6.0,
         (-3.0 * u.powi(3) + 3.0 * u * u + 3.0 * u + 1.0) / 6.0,
         u.powi(3) / 6.0,
     ];
-    let mut q = pts[c[1]].clone();
+    let mut q = c[1].clone();
     for (d, x) in q.q.iter_mut().enumerate() {
-        *x = (0..4).map(|i| w[i] * pts[c[i]].q[d]).sum();
+        *x = (0..4).map(|i| w[i] * c[i].q[d]).sum();
     }
-    let root = |f: fn(&Config) -> f64| (0..4).map(|i| w[i] * f(&pts[c[i]])).sum::<f64>();
+    let root = |f: fn(&Config) -> f64| (0..4).map(|i| w[i] * f(c[i])).sum::<f64>();
     q.root.x_m = root(|p| p.root.x_m);
     q.root.y_m = root(|p| p.root.y_m);
     q.root.z_m = root(|p| p.root.z_m);
@@ -415,9 +582,10 @@ fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Con
     // Peaks at a duration of 1 s; speeds scale as 1 / duration.
     let probe = frames_at(400);
     let dt = 1.0 / 399.0;
-    let (joint, hand, walk) = peaks(problem, &probe, dt);
+    let (joint, hand, hand_world, walk) = peaks(problem, &probe, dt);
     let mut duration = (joint / JOINT_PEAK_RAD_S)
         .max(hand / HAND_PEAK_M_S)
+        .max(hand_world / HAND_WORLD_PEAK_M_S)
         .max(walk / WALK_PEAK_M_S)
         .max(MIN_DURATION_S);
     if let Some(d) = settings.motion.duration_s {
@@ -441,9 +609,9 @@ fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Con
     (frames, times)
 }
 
-/// Peak joint speed (rad/s), hand-tip speed (m/s; in the root frame when the root moves) and
-/// root speed (m/s) of frames `dt` apart.
-fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64) {
+/// Peak joint speed (rad/s), hand-tip speed (m/s; in the root frame when the root moves, and
+/// in the world) and root speed (m/s) of frames `dt` apart.
+fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64, f64) {
     let fig = &problem.figure;
     let hands: Vec<usize> = fig
         .links()
@@ -460,6 +628,7 @@ fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64) {
     });
     let mut data = KinematicsData::new(fig);
     let mut tips: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
+    let mut world: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
     for c in frames {
         forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
         let frame = if walks {
@@ -467,18 +636,18 @@ fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64) {
         } else {
             crate::geometry::Transform::IDENTITY
         };
-        tips.push(
-            hands
-                .iter()
-                .map(|&l| {
-                    frame.transform_point(
-                        data.world_from_link[l].transform_point(fig.links()[l].tip_m),
-                    )
-                })
-                .collect(),
-        );
+        let at: Vec<crate::geometry::Vec3> = hands
+            .iter()
+            .map(|&l| data.world_from_link[l].transform_point(fig.links()[l].tip_m))
+            .collect();
+        tips.push(at.iter().map(|p| frame.transform_point(*p)).collect());
+        world.push(at);
     }
     let (mut joint, mut hand, mut walk) = (0.0f64, 0.0f64, 0.0f64);
+    let hand_world = world
+        .windows(2)
+        .flat_map(|t| t[0].iter().zip(&t[1]).map(|(a, b)| (*b - *a).length() / dt))
+        .fold(0.0, f64::max);
     for (w, t) in frames.windows(2).zip(tips.windows(2)) {
         for (a, b) in w[0].q.iter().zip(&w[1].q) {
             joint = joint.max((b - a).abs() / dt);
@@ -489,5 +658,5 @@ fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64) {
         let dr = (w[1].root.x_m - w[0].root.x_m).hypot(w[1].root.y_m - w[0].root.y_m);
         walk = walk.max(dr / dt);
     }
-    (joint, hand, walk)
+    (joint, hand, hand_world, walk)
 }

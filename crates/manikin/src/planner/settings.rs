@@ -121,6 +121,8 @@ pub struct MotionSettings {
     pub refine: bool,
     /// Shortcuts tried (work, not time: the same task and seed refine the same way).
     pub shortcut_tries: usize,
+    /// Most sweeps of the path relaxation (each inner point moved towards its neighbours).
+    pub relax_sweeps: usize,
     /// The motion's duration (s); `None`: from the speed limits of `planner::refine`.
     pub duration_s: Option<f64>,
     /// Speed scale: 2 moves twice as fast (half the duration); applied after `duration_s`.
@@ -132,6 +134,7 @@ impl Default for MotionSettings {
         MotionSettings {
             refine: true,
             shortcut_tries: crate::defaults::SHORTCUT_TRIES,
+            relax_sweeps: crate::defaults::RELAX_SWEEPS,
             duration_s: None,
             speed_scale: 1.0,
         }

@@ -183,8 +183,13 @@ fn solve_targets(
     }
     let root_t: Transform = config.root.transform();
     let mut scratch = KinematicsData::new(figure);
+    // With `comfort`, the most comfortable of the collision-free postures that reach the
+    // targets. Not the default yet: on `shelf-lift` with a 5th-percentile woman the comfortable
+    // start and goal leave the left wrist's group without a path (the planner does not yet
+    // backtrack into the earlier groups), where the first posture found plans.
     let opts = IkOptions {
         seed,
+        comfort: end.comfort,
         ..Default::default()
     };
     let result = ik::solve(figure, &root_t, &config.q, &targets, &opts, &mut |q| {

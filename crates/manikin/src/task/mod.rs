@@ -300,6 +300,7 @@ fn motion_of(ctx: &Ctx, m: &spec::MotionSpec) -> Result<MotionSettings, TaskErro
     Ok(MotionSettings {
         refine: m.refine,
         shortcut_tries: ctx.at_least("motion.shortcut_tries", m.shortcut_tries, 0)? as usize,
+        relax_sweeps: ctx.at_least("motion.relax_sweeps", m.relax_sweeps, 0)? as usize,
         duration_s: match m.duration_s {
             Some(d) => Some(ctx.positive("motion.duration_s", d)?),
             None => None,

@@ -52,6 +52,8 @@ pub struct MotionSpec {
     pub refine: bool,
     /// Shortcuts the refinement tries.
     pub shortcut_tries: i64,
+    /// Most sweeps of the path relaxation.
+    pub relax_sweeps: i64,
     /// The motion's duration (s); default: from the speed limits.
     pub duration_s: Option<f64>,
     /// Speed scale: 2 is twice as fast.
@@ -63,6 +65,7 @@ impl Default for MotionSpec {
         MotionSpec {
             refine: true,
             shortcut_tries: crate::defaults::SHORTCUT_TRIES as i64,
+            relax_sweeps: crate::defaults::RELAX_SWEEPS as i64,
             duration_s: None,
             speed_scale: 1.0,
         }
@@ -304,6 +307,10 @@ pub struct EndSpec {
     /// Link targets solved by inverse kinematics, from the posture, for a collision-free pose.
     #[serde(default)]
     pub targets: Vec<TargetSpec>,
+    /// Of the collision-free postures that reach the targets, take the most comfortable (away
+    /// from the ends of the joint ranges, near the posture) instead of the first found.
+    #[serde(default)]
+    pub comfort: bool,
 }
 
 /// `root = { position_m = [x, y], heading_deg = h }`.
