@@ -1,6 +1,7 @@
 """``manikin report``: PNG plots of a result (joint angles, strength utilization and clearance
-over time) and a one-page summary (task, figure, plan statistics, verification), from the
-result's ``motion.json`` alone.
+over time) and a one-page summary (task, figure, plan statistics, verification, motion quality),
+from the result's ``motion.json``; and renders of the figure in its scene at 0, 25, 50, 75 and
+100 % of the motion, from its ``motion.glb`` (the exact shapes the file carries).
 
 Entry point: :func:`write_report`. Every image has a fixed size in pixels (:data:`PLOT_PX`,
 :data:`PAGE_PX`) so that reports compare side by side.
@@ -18,7 +19,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from manikin.result import REPORT_FILES, ResultDir
+from manikin.glb import Glb, GlbError, quat_to_matrix
+from manikin.result import RENDER_PERCENTS, REPORT_FILES, ResultDir
 
 DPI = 100
 PLOT_PX = (1200, 600)
@@ -271,6 +273,101 @@ def _summary(motion: dict[str, Any], c: np.ndarray, t: np.ndarray, png: Path, md
     md.write_text("\n".join(lines), encoding="utf-8")
 
 
+# Z up (the task's world) from the file's Y up.
+_Z_UP = np.array([[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]], dtype=float)
+_BOX_FACES = [(0, 1, 3, 2), (4, 5, 7, 6), (0, 1, 5, 4), (2, 3, 7, 6), (0, 2, 6, 4), (1, 3, 7, 5)]
+
+
+def _pose(g: Glb, tracks: dict[int, tuple[np.ndarray, np.ndarray]], node: int, k: int) -> np.ndarray:
+    if node in tracks:
+        t, r = tracks[node]
+        m = np.eye(4)
+        m[:3, :3] = quat_to_matrix(r[k : k + 1])[0]
+        m[:3, 3] = t[k]
+        return _Z_UP @ m
+    return _Z_UP @ g.static_pose(node)
+
+
+def _draw_node(ax: Any, g: Glb, node: int, pose: np.ndarray, colour: str, px_per_m: float) -> None:
+    """Draws the node's exact shapes: capsules as thick segments, spheres as discs, boxes and
+    meshes as translucent faces, convex hulls as their points."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    def world(p: np.ndarray) -> np.ndarray:
+        p = np.atleast_2d(np.asarray(p, float))
+        return (pose[:3, :3] @ p.T).T + pose[:3, 3]
+
+    pt = px_per_m * 72.0 / DPI  # points per metre on the page
+    for s in g.gltf["nodes"][node]["extras"]["collision"]:
+        kind = s.get("type")
+        if kind == "capsule":
+            ab = world([s["a"], s["b"]])
+            ax.plot(*ab.T, color=colour, lw=max(1.0, 2 * s["radius"] * pt), solid_capstyle="round")
+        elif kind == "sphere":
+            c = world(s["center"])[0]
+            ax.scatter(*c, color=colour, s=(2 * s["radius"] * pt) ** 2, depthshade=False)
+        elif kind == "box":
+            he = np.asarray(s["half_extents"], float)
+            corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * he
+            rot = quat_to_matrix(np.asarray([s.get("rotation", [0, 0, 0, 1])], float))[0]
+            w = world((rot @ corners.T).T + np.asarray(s["center"], float))
+            faces = [[w[i] for i in f] for f in _BOX_FACES]
+            ax.add_collection3d(
+                Poly3DCollection(faces, facecolor=colour, edgecolor="0.3", alpha=0.35, lw=0.3)
+            )
+        elif kind == "mesh":
+            v, t = g.mesh_triangles(node)
+            w = world(v)
+            faces = [w[tri] for tri in t]
+            ax.add_collection3d(
+                Poly3DCollection(faces, facecolor=colour, edgecolor="0.55", alpha=0.12, lw=0.2)
+            )
+        elif "points" in s:
+            ax.scatter(*world(s["points"]).T, color=colour, s=2, depthshade=False)
+
+
+def _renders(result: ResultDir, paths: list[Path]) -> None:
+    """The figure in its scene at :data:`RENDER_PERCENTS` of the motion, seen from its front
+    left and its right, framed on the pelvis (2 m across, floor to 2 m)."""
+    try:
+        g = Glb.read(result.glb_path)
+        tracks = g.tracks()
+        times = g.times()
+    except (OSError, GlbError, KeyError, IndexError, ValueError) as e:
+        for path in paths:
+            fig = _figure(PLOT_PX)
+            _note(fig.add_subplot(), f"no render: motion.glb cannot be read ({e})")
+            _save(fig, path)
+        return
+    nodes = g.gltf["nodes"]
+    bodies = [
+        i for i, n in enumerate(nodes) if "collision" in n.get("extras", {}) and n.get("name") != "floor"
+    ]
+    figure_links = set(nodes[g.node_index("figure")].get("children", [])) if "figure" in g.names else set()
+    pelvis = g.node_index("pelvis") if "pelvis" in g.names else next(iter(figure_links), bodies[0])
+    span_m, px_per_m = 2.0, 0.42 * PLOT_PX[1] / 2.0
+    for pct, path in zip(RENDER_PERCENTS, paths, strict=True):
+        k = min(len(times) - 1, round(pct / 100 * (len(times) - 1)))
+        fig = _figure(PLOT_PX)
+        centre = _pose(g, tracks, pelvis, k)
+        heading = np.degrees(np.arctan2(centre[1, 0], centre[0, 0]))
+        for v, azim in enumerate((heading - 50.0, heading + 95.0)):
+            ax = fig.add_subplot(1, 2, v + 1, projection="3d")
+            for i in bodies:
+                colour = "#d9a27a" if i in figure_links else ("#e8892b" if i in tracks else "#9aa3ad")
+                _draw_node(ax, g, i, _pose(g, tracks, i, k), colour, px_per_m)
+            c = centre[:3, 3]
+            ax.set_xlim(c[0] - span_m / 2, c[0] + span_m / 2)
+            ax.set_ylim(c[1] - span_m / 2, c[1] + span_m / 2)
+            ax.set_zlim(0.0, span_m)
+            ax.set_box_aspect((1, 1, 1))
+            ax.view_init(elev=12, azim=azim)
+            ax.set_xlabel("x (m)")
+            ax.set_ylabel("y (m)")
+        fig.suptitle(f"{g.gltf['scenes'][0].get('name', '')}: {pct} % of the motion, t = {times[k]:.2f} s")
+        _save(fig, path)
+
+
 def write_report(result: ResultDir, out: Path | None = None) -> list[Path]:
     """Writes the report of ``result`` into ``out`` (default: the result's ``report/`` folder,
     which ``manikin plan`` counts as its own); returns the files written."""
@@ -283,4 +380,5 @@ def write_report(result: ResultDir, out: Path | None = None) -> list[Path]:
     _utilization(m, t, util, paths[1])
     _clearance(m, t, c, paths[2])
     _summary(m, c, t, paths[3], paths[4])
+    _renders(result, paths[5:])
     return paths

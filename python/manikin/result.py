@@ -8,7 +8,16 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-REPORT_FILES = ("joint_angles.png", "utilization.png", "clearance.png", "summary.png", "summary.md")
+RENDER_PERCENTS = (0, 25, 50, 75, 100)
+"""Where in the motion the report's renders are drawn (per cent of its duration)."""
+REPORT_FILES = (
+    "joint_angles.png",
+    "utilization.png",
+    "clearance.png",
+    "summary.png",
+    "summary.md",
+    *(f"render_{p:03d}.png" for p in RENDER_PERCENTS),
+)
 """What ``manikin report`` writes into a report folder (``DIR/report`` by default)."""
 
 

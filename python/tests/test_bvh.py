@@ -15,8 +15,7 @@ from bvh import Bvh
 from scipy.spatial.transform import Rotation, Slerp
 
 import manikin
-
-from .glb import Glb
+from manikin.glb import Glb
 
 # The file prints angles with 4 decimals: a value read back is within half a unit of the last
 # place of the interpolated angle (plus float noise).

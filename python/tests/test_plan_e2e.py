@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 import manikin
+from manikin.glb import Glb, sample_poses
 
 from .conftest import EXAMPLE_NAMES, EXAMPLES, run_cli
-from .glb import Glb, sample_poses
 from .oracle import GJK_TOLERANCE, geometry
 
 # glTF stores poses as 32-bit floats: a link pose read back is within this of the planned one.

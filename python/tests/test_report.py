@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from pathlib import Path
 
@@ -33,6 +34,18 @@ def test_report_writes_images_of_the_expected_size(planned: Callable[[str], Path
     md = (out / "summary.md").read_text()
     for word in ("shelf-lift", "verification", "collision-free", "cells evaluated", "strength"):
         assert word in md, word
+    for word in ("quality", "SPARC", "limbs together", "refinement", "before"):
+        assert word in md, word
+    # Renders of the figure in its scene: the size of a plot, drawn, and the figure moves.
+    renders = []
+    for pct in (0, 25, 50, 75, 100):
+        with Image.open(out / f"render_{pct:03d}.png") as im:
+            assert im.size == report.PLOT_PX
+            px = np.asarray(im.convert("RGB"), dtype=float)
+        skin = (np.abs(px - np.array([0xD9, 0xA2, 0x7A])) < 25).all(axis=2)
+        assert skin.mean() > 0.003, (pct, skin.mean())
+        renders.append(skin)
+    assert (renders[0] != renders[-1]).mean() > 0.001
 
 
 def test_report_defaults_to_the_result_folder_and_runs_again(planned: Callable[[str], Path]) -> None:
@@ -79,3 +92,20 @@ def test_report_where_report_is_a_file(planned: Callable[[str], Path], tmp_path:
     r = run_cli("report", str(d))
     assert r.code == exitcodes.OUTPUT_EXISTS and "not a directory" in r.err
     assert (d / "report").read_text() == "not a folder"
+
+
+def test_a_cut_glb_leaves_the_plots_and_says_why_there_is_no_render(
+    planned: Callable[[str], Path], tmp_path: Path
+) -> None:
+    src = planned("two-apertures")
+    d = tmp_path / "cut"
+    shutil.copytree(src, d)
+    glb = (d / "motion.glb").read_bytes()
+    (d / "motion.glb").write_bytes(glb[: len(glb) // 2])
+    r = run_cli("report", str(d), "-o", str(tmp_path / "rep"))
+    assert r.code == 0, r.err
+    with Image.open(tmp_path / "rep" / "render_050.png") as im:
+        px = np.asarray(im.convert("RGB"), dtype=float)
+    skin = (np.abs(px - np.array([0xD9, 0xA2, 0x7A])) < 25).all(axis=2)
+    assert skin.mean() == 0.0
+    assert (tmp_path / "rep" / "joint_angles.png").stat().st_size > 1000

@@ -1,6 +1,7 @@
 """Reads a ``motion.glb`` with nothing but the file: its nodes, the exact shapes in their
 ``extras.collision``, the allowed pairs, and the animation, sampled at every frame and between
-frames. Used by the end-to-end tests to verify planned motions with coal."""
+frames. The report's renders draw from it, and the end-to-end tests verify planned motions
+with coal from it (the file alone, not the planner's own data)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,12 @@ from typing import Any
 import numpy as np
 
 COMPONENTS = {"SCALAR": 1, "VEC3": 3, "VEC4": 4}
+
+
+class GlbError(Exception):
+    """A ``motion.glb`` that is not a complete glTF 2.0 binary."""
+
+
 DTYPES = {5126: np.float32, 5125: np.uint32}
 
 
@@ -24,15 +31,22 @@ class Glb:
 
     @classmethod
     def read(cls, path: Path) -> Glb:
+        """The file at ``path``; :class:`GlbError` when it is not a complete glTF 2.0 binary."""
         data = path.read_bytes()
-        magic, version, length = struct.unpack_from("<4sII", data, 0)
-        assert magic == b"glTF" and version == 2 and length == len(data)
-        jlen, jtype = struct.unpack_from("<I4s", data, 12)
-        assert jtype == b"JSON"
-        gltf = json.loads(data[20 : 20 + jlen])
-        off = 20 + jlen
-        blen, btype = struct.unpack_from("<I4s", data, off)
-        assert btype == b"BIN\0"
+        try:
+            magic, version, length = struct.unpack_from("<4sII", data, 0)
+            if magic != b"glTF" or version != 2 or length != len(data):
+                raise GlbError(f"{path.name}: not a complete glTF 2.0 binary ({len(data)} bytes)")
+            jlen, jtype = struct.unpack_from("<I4s", data, 12)
+            if jtype != b"JSON":
+                raise GlbError(f"{path.name}: the first chunk is not JSON")
+            gltf = json.loads(data[20 : 20 + jlen])
+            off = 20 + jlen
+            blen, btype = struct.unpack_from("<I4s", data, off)
+            if btype != b"BIN\0" or off + 8 + blen > len(data):
+                raise GlbError(f"{path.name}: the binary chunk is missing or cut short")
+        except (struct.error, ValueError) as e:
+            raise GlbError(f"{path.name}: {e}") from None
         g = cls(gltf, data[off + 8 : off + 8 + blen])
         g.names = [n.get("name", "") for n in gltf["nodes"]]
         return g
