@@ -113,10 +113,29 @@ def _utilization(motion: dict[str, Any], t: np.ndarray, util: list[list[float | 
     _save(fig, path)
 
 
+def _split_clearance(motion: dict[str, Any], key: str) -> np.ndarray:
+    """A per-frame clearance series of ``key`` (NaN where a frame lacks a number)."""
+    frames = motion.get("frames") or []
+    values = [f.get(key) if isinstance(f, dict) else None for f in frames]
+    return np.array([v if isinstance(v, (int, float)) else np.nan for v in values], dtype=float)
+
+
 def _clearance(motion: dict[str, Any], t: np.ndarray, c: np.ndarray, path: Path) -> None:
     fig = _figure(PLOT_PX)
     ax = fig.add_axes((0.08, 0.1, 0.88, 0.8))
-    if c.size:
+    obstacles = _split_clearance(motion, "obstacle_clearance_m")
+    floor = _split_clearance(motion, "floor_clearance_m")
+    split = obstacles.size == t.size and np.isfinite(obstacles).any()
+    if split:
+        # To the obstacles, and (apart) the lowest link's height above the floor.
+        ax.plot(t, 100 * obstacles, lw=1.5, color="tab:blue", label="to the nearest obstacle")
+        if floor.size == t.size and np.isfinite(floor).any():
+            ax.plot(t, 100 * floor, lw=1.0, color="0.55", ls="--", label="lowest link above the floor")
+        k = int(np.nanargmin(obstacles))
+        ax.plot([t[k]], [100 * obstacles[k]], "o", color="crimson")
+        ax.set_title(f"clearance to the obstacles; smallest {100 * obstacles[k]:.2f} cm at {t[k]:.2f} s")
+        ax.legend(loc="upper right", fontsize=8)
+    elif c.size:
         ax.plot(t, 100 * c, lw=1.5, color="tab:blue")
         k = int(np.argmin(c))
         ax.plot([t[k]], [100 * c[k]], "o", color="crimson")

@@ -19,6 +19,9 @@ export interface Frame {
   root: [number, number, number, number];
   q_deg: number[];
   clearance_m: number;
+  /** Clearance to the scene's objects (m), and the lowest link's height above the floor. */
+  obstacle_clearance_m?: number | null;
+  floor_clearance_m?: number | null;
   torque_nm: number[];
   /** Required torque over capacity; `null` where the DOF has no strength data. */
   utilization: (number | null)[];

@@ -77,9 +77,15 @@ export class Plots {
       p.textContent = "no DOF of this figure has strength data";
       hosts.utilization.appendChild(p);
     }
-    this.plots.push(
-      makePlot(hosts.clearance, times, [{ label: "clearance", values: motion.frames.map((f) => f.clearance_m) }], "m"),
-    );
+    // Clearance to the obstacles apart from the height above the floor (mostly a shin's).
+    const split = motion.frames.some((f) => typeof f.obstacle_clearance_m === "number");
+    const series = split
+      ? [
+          { label: "to obstacles", values: motion.frames.map((f) => f.obstacle_clearance_m ?? null) },
+          { label: "above the floor", values: motion.frames.map((f) => f.floor_clearance_m ?? null) },
+        ]
+      : [{ label: "clearance", values: motion.frames.map((f) => f.clearance_m) }];
+    this.plots.push(makePlot(hosts.clearance, times, series, "m"));
   }
 
   /** Moves every plot's cursor line to time `t` (s). */

@@ -83,6 +83,10 @@ export class View {
   readonly controls: OrbitControls;
   readonly duration: number;
   private readonly mixer: THREE.AnimationMixer;
+  private readonly action: THREE.AnimationAction | undefined;
+  /** The node the camera follows (the root link) and where it was when last drawn. */
+  private readonly follow: THREE.Object3D | undefined;
+  private readonly followAt = new THREE.Vector3();
   /** Link name -> the link's meshes (each with a material of its own). */
   private readonly links = new Map<string, THREE.Mesh[]>();
   private readonly baseColour = new Map<string, THREE.Color>();
@@ -142,14 +146,15 @@ export class View {
     const clip = gltf.animations[0];
     this.duration = clip?.duration ?? 0;
     if (clip !== undefined) {
-      const action = this.mixer.clipAction(clip);
-      action.setLoop(THREE.LoopOnce, 1);
-      action.clampWhenFinished = true;
-      action.play();
+      this.action = this.mixer.clipAction(clip);
+      this.action.setLoop(THREE.LoopOnce, 1);
+      this.action.clampWhenFinished = true;
+      this.action.play();
     }
 
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 200);
     this.controls = new OrbitControls(this.camera, canvas);
+    this.follow = figure?.children[0];
     this.frame(figure ?? gltf.scene, obstacles);
     this.controls.addEventListener("change", () => this.render());
   }
@@ -160,9 +165,10 @@ export class View {
     return new View(canvas, gltf);
   }
 
-  /** Points the camera at the figure, far enough to see it and what is near it. */
+  /** Points the camera at the figure from behind its left shoulder (so that what it reaches
+   * for is in view, not behind the camera), far enough to see it and what is near it. */
   private frame(figure: THREE.Object3D, obstacles: THREE.Object3D | undefined): void {
-    this.mixer.setTime(0);
+    this.setTime(0);
     const box = new THREE.Box3().setFromObject(figure);
     const centre = box.getCenter(new THREE.Vector3());
     const size = box.getSize(new THREE.Vector3());
@@ -173,7 +179,20 @@ export class View {
       radius = Math.max(radius, Math.min(reach, 4 * radius));
     }
     this.controls.target.copy(centre);
-    this.camera.position.copy(centre).add(new THREE.Vector3(1.3, 0.7, 1.6).multiplyScalar(radius * 0.8));
+    // The root link's forward (+X) on the floor, and its left (the file is Y up).
+    const forward = new THREE.Vector3(1, 0, 0);
+    if (this.follow !== undefined) forward.applyQuaternion(this.follow.getWorldQuaternion(new THREE.Quaternion()));
+    forward.y = 0;
+    if (forward.lengthSq() < 1e-9) forward.set(1, 0, 0);
+    forward.normalize();
+    const up = new THREE.Vector3(0, 1, 0);
+    const left = new THREE.Vector3().crossVectors(up, forward);
+    const offset = new THREE.Vector3()
+      .addScaledVector(forward, -0.7)
+      .addScaledVector(left, 1.5)
+      .addScaledVector(up, 0.55)
+      .multiplyScalar(radius * 0.8);
+    this.camera.position.copy(centre).add(offset);
     this.camera.near = radius / 100;
     this.camera.far = radius * 100;
     this.camera.updateProjectionMatrix();
@@ -190,9 +209,26 @@ export class View {
     this.camera.updateProjectionMatrix();
   }
 
-  /** Poses the scene at time `t` (s) of the file's animation. */
+  /** Poses the scene at time `t` (s) of the file's animation; the camera moves with the
+   * figure when it walks (its orbit around the figure kept). */
   setTime(t: number): void {
+    // A finished LoopOnce action is paused at its end: reset it, or setTime shows its start.
+    if (this.action !== undefined) {
+      this.action.reset();
+      this.action.play();
+    }
     this.mixer.setTime(Math.min(Math.max(0, t), this.duration));
+    if (this.follow !== undefined) {
+      const at = this.follow.getWorldPosition(new THREE.Vector3());
+      at.y = this.followAt.y;
+      if (this.followAt.lengthSq() > 0 || at.lengthSq() > 0) {
+        const delta = at.clone().sub(this.followAt);
+        this.camera.position.add(delta);
+        this.controls.target.add(delta);
+        this.controls.update();
+      }
+      this.followAt.copy(at);
+    }
   }
 
   /** Colours each link by its largest utilization (`null`: base colour). */

@@ -149,6 +149,28 @@ try {
   out.played_to_s = Number(await page.evaluate(() => document.body.dataset.time));
   if (!(out.played_to_s > 0)) fail(`playing did not move the time forward (${out.played_to_s})`);
 
+  // Play to the very end, then scrub back to 20 %: the figure shows the pose at 20 %, not the
+  // start's (a finished animation used to snap back to its first frame on every later scrub).
+  await page.uncheck("#obstacles-transparent");
+  before = await page.evaluate(() => document.body.dataset.time);
+  await page.fill("#timeline", "0");
+  await waitTime(page, before);
+  await snap(page, "start");
+  await page.fill("#timeline", String(duration * 0.97));
+  await page.click("#play");
+  await page.waitForFunction((d) => Number(document.body.dataset.time) >= d - 1e-3, duration, {
+    timeout: 60000,
+  });
+  await snap(page, "end");
+  before = await page.evaluate(() => document.body.dataset.time);
+  await page.fill("#timeline", String(duration * 0.2));
+  await waitTime(page, before);
+  await snap(page, "back");
+  out.back_vs_start_pixels = await changed(page, "start", "back");
+  out.back_vs_end_pixels = await changed(page, "end", "back");
+  if (out.back_vs_start_pixels < 200) fail(`at 20 % after the end the figure is at its start pose`);
+  if (out.back_vs_end_pixels < 200) fail(`at 20 % after the end the figure is at its end pose`);
+
   if (shots) {
     mkdirSync(shots, { recursive: true });
     await page.screenshot({ path: join(shots, "player.png") });

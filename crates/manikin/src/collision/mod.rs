@@ -365,6 +365,29 @@ impl CollisionWorld {
             .any(|x| cb.iter().any(|y| hit(pa, x, pb, y, margin)))
     }
 
+    /// The exact distances from `link` at `world_from_link` to the nearest scene object and to
+    /// the floor it may not touch (`inf` where there is none).
+    pub fn link_clearances(&self, link: LinkId, world_from_link: &Transform) -> (f64, f64) {
+        let (mut objects, mut floor) = (f64::INFINITY, f64::INFINITY);
+        let cs = &self.links[link.index()];
+        for (i, o) in self.objects.iter().enumerate() {
+            if self.is_held(i) || o.allowed[link.index()] {
+                continue;
+            }
+            for c in cs {
+                objects = objects.min(dist(world_from_link, c, &o.world_from_object, &o.collider));
+            }
+        }
+        if let Some((h, allowed, _)) = &self.floor {
+            if !allowed[link.index()] {
+                if let Some(bb) = aabb_of(world_from_link, cs) {
+                    floor = (bb.mins.z - h).max(0.0);
+                }
+            }
+        }
+        (objects, floor)
+    }
+
     /// The exact distance from `link` at `world_from_link` to the nearest scene body it may not
     /// touch, and that body; `(inf, None)` in an empty scene.
     pub fn link_clearance(&self, link: LinkId, world_from_link: &Transform) -> (f64, Option<Body>) {

@@ -43,6 +43,11 @@ struct Frame {
     root: [f64; 4],
     q_deg: Vec<f64>,
     clearance_m: f64,
+    /// Clearance to the scene's objects (m; `null` without any).
+    obstacle_clearance_m: Option<f64>,
+    /// Height above the floor of the lowest link that may not touch it (m; `null` without a
+    /// floor).
+    floor_clearance_m: Option<f64>,
     /// Required static torque per DOF (N m).
     torque_nm: Vec<f64>,
     /// Required torque over capacity per DOF (`null`: no strength data for that DOF).
@@ -129,6 +134,16 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
                     ],
                     q_deg: c.q.iter().map(|x| x.to_degrees()).collect(),
                     clearance_m: *cl,
+                    obstacle_clearance_m: m
+                        .obstacle_clearance_m
+                        .get(k)
+                        .copied()
+                        .filter(|x| x.is_finite()),
+                    floor_clearance_m: m
+                        .floor_clearance_m
+                        .get(k)
+                        .copied()
+                        .filter(|x| x.is_finite()),
                     torque_nm: tau.clone(),
                     utilization: util.clone(),
                 })

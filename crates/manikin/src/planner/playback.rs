@@ -59,6 +59,8 @@ pub fn play(
         times_s,
         frames,
         clearance_m: v.clearance_m,
+        obstacle_clearance_m: v.obstacle_clearance_m,
+        floor_clearance_m: v.floor_clearance_m,
         torque_nm: v.torque_nm,
         utilization: v.utilization,
         verified: v.first_contact.is_none(),
@@ -114,6 +116,11 @@ pub(super) struct Verification {
     pub(super) first_contact: Option<(f64, String)>,
     /// Per frame, the least exact distance to the scene (m).
     pub(super) clearance_m: Vec<f64>,
+    /// Per frame, the least exact distance to a scene object, and the height above the floor of
+    /// the lowest link that may not touch it (m).
+    pub(super) obstacle_clearance_m: Vec<f64>,
+    /// See `obstacle_clearance_m`.
+    pub(super) floor_clearance_m: Vec<f64>,
     /// Per frame and DOF, the torque the posture and loads require (N m).
     pub(super) torque_nm: Vec<Vec<f64>>,
     /// Per frame and DOF, that torque over the capacity.
@@ -122,8 +129,9 @@ pub(super) struct Verification {
     pub(super) samples: u64,
 }
 
-/// A frame's first contact, its clearance, its torques, and the points checked after it.
-type FrameCheck = (Option<(f64, String)>, f64, Vec<f64>, u64);
+/// A frame's first contact, its clearances (to objects, to the floor), its torques, and the
+/// points checked after it.
+type FrameCheck = (Option<(f64, String)>, (f64, f64), Vec<f64>, u64);
 
 /// Verification: every frame, and between consecutive frames as many evenly spaced points as
 /// path validation checks (VALIDATION_STEP), exact, margin 0, frames spread over the worker
@@ -152,12 +160,10 @@ pub(super) fn verify(problem: &Problem, out: &[Config]) -> Verification {
             .first()
             .map(|x| describe(k as f64, x));
         let clearance = (0..fig.links().len())
-            .map(|i| {
-                world
-                    .link_clearance(LinkId::from_index(i), &data.world_from_link[i])
-                    .0
-            })
-            .fold(f64::INFINITY, f64::min);
+            .map(|i| world.link_clearances(LinkId::from_index(i), &data.world_from_link[i]))
+            .fold((f64::INFINITY, f64::INFINITY), |a, b| {
+                (a.0.min(b.0), a.1.min(b.1))
+            });
         let mut between = 0;
         if k + 1 < out.len() {
             let n = VALIDATION_STEP.steps(c, &out[k + 1]).ceil().max(1.0) as usize;
@@ -185,7 +191,9 @@ pub(super) fn verify(problem: &Problem, out: &[Config]) -> Verification {
     let model = &problem.strength;
     Verification {
         first_contact: per_frame.iter().find_map(|(f, _, _, _)| f.clone()),
-        clearance_m: per_frame.iter().map(|(_, c, _, _)| *c).collect(),
+        clearance_m: per_frame.iter().map(|(_, c, _, _)| c.0.min(c.1)).collect(),
+        obstacle_clearance_m: per_frame.iter().map(|(_, c, _, _)| c.0).collect(),
+        floor_clearance_m: per_frame.iter().map(|(_, c, _, _)| c.1).collect(),
         samples: out.len() as u64 + per_frame.iter().map(|x| x.3).sum::<u64>(),
         utilization: per_frame
             .iter()

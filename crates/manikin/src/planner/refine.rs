@@ -145,6 +145,8 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
         times_s: frames.1,
         frames: frames.0,
         clearance_m: v.clearance_m,
+        obstacle_clearance_m: v.obstacle_clearance_m,
+        floor_clearance_m: v.floor_clearance_m,
         torque_nm: v.torque_nm,
         utilization: v.utilization,
         verified: v.first_contact.is_none(),

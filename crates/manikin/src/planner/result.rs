@@ -185,6 +185,10 @@ pub struct Motion {
     pub frames: Vec<Config>,
     /// Per frame: the smallest clearance of any link or held object to what it may not touch (m).
     pub clearance_m: Vec<f64>,
+    /// Per frame: the smallest clearance of any link to a scene object (m; `inf` without any).
+    pub obstacle_clearance_m: Vec<f64>,
+    /// Per frame: the height above the floor of the lowest link that may not touch it (m).
+    pub floor_clearance_m: Vec<f64>,
     /// Per frame, per DOF: the static torque the posture requires (N m; `strength`).
     pub torque_nm: Vec<Vec<f64>>,
     /// Per frame, per DOF: required torque over capacity (`None` where the DOF has no data).
