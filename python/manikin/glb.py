@@ -130,7 +130,7 @@ def slerp(a: np.ndarray, b: np.ndarray, s: float) -> np.ndarray:
     wa = np.where(small, 1 - s, np.sin((1 - s) * th) / sin)
     wb = np.where(small, s, np.sin(s * th) / sin)
     q = wa[:, None] * a + wb[:, None] * b
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
+    return np.asarray(q / np.linalg.norm(q, axis=1, keepdims=True), dtype=float)
 
 
 def sample_poses(translations: np.ndarray, rotations: np.ndarray, between: int = 3) -> np.ndarray:

@@ -243,14 +243,20 @@ def _quality_text(q: dict[str, Any]) -> str:
 def quality_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
     """The quality figures of the motion, and of the played motion before refinement."""
     rows: list[tuple[str, str]] = []
-    keys = ("duration_s", "peak_joint_speed_deg_s", "start_speed_fraction", "end_speed_fraction")
-    keys += ("near_limit_fraction", "sparc")
+    keys: tuple[str, ...] = (
+        "duration_s",
+        "peak_joint_speed_deg_s",
+        "start_speed_fraction",
+        "end_speed_fraction",
+        "near_limit_fraction",
+        "sparc",
+    )
 
     def ok(q: Any) -> bool:
         return isinstance(q, dict) and all(isinstance(q.get(k), (int, float)) for k in keys)
 
     q = motion.get("quality")
-    if ok(q):
+    if isinstance(q, dict) and ok(q):
         rows.append(("quality", _quality_text(q)))
     r = motion.get("refinement")
     if isinstance(r, dict):
@@ -263,8 +269,9 @@ def quality_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
         else:
             text = f"not refined: {r.get('reason', '?')}"
         rows.append(("refinement", text))
-        if ok(r.get("before")):
-            rows.append(("  before", _quality_text(r["before"])))
+        before = r.get("before")
+        if isinstance(before, dict) and ok(before):
+            rows.append(("  before", _quality_text(before)))
     return rows
 
 
@@ -303,18 +310,18 @@ def _pose(g: Glb, tracks: dict[int, tuple[np.ndarray, np.ndarray]], node: int, k
         m = np.eye(4)
         m[:3, :3] = quat_to_matrix(r[k : k + 1])[0]
         m[:3, 3] = t[k]
-        return _Z_UP @ m
-    return _Z_UP @ g.static_pose(node)
+        return np.asarray(_Z_UP @ m, dtype=float)
+    return np.asarray(_Z_UP @ g.static_pose(node), dtype=float)
 
 
 def _draw_node(ax: Any, g: Glb, node: int, pose: np.ndarray, colour: str, px_per_m: float) -> None:
     """Draws the node's exact shapes: capsules as thick segments, spheres as discs, boxes and
     meshes as translucent faces, convex hulls as their points."""
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # type: ignore[import-untyped]
 
-    def world(p: np.ndarray) -> np.ndarray:
-        p = np.atleast_2d(np.asarray(p, float))
-        return (pose[:3, :3] @ p.T).T + pose[:3, 3]
+    def world(p: Any) -> np.ndarray:
+        a = np.atleast_2d(np.asarray(p, float))
+        return np.asarray((pose[:3, :3] @ a.T).T + pose[:3, 3], dtype=float)
 
     pt = px_per_m * 72.0 / DPI  # points per metre on the page
     for s in g.gltf["nodes"][node]["extras"]["collision"]:

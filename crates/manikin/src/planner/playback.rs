@@ -54,19 +54,7 @@ pub fn play(
     // Each sample checks every link (against the scene and the other links).
     stats.collision_checks += problem.figure.links().len() as u64 * v.samples;
     let (duration, times_s) = times_of(&frames);
-    Motion {
-        frame_time_s: duration / (frames.len().max(2) - 1) as f64,
-        times_s,
-        frames,
-        clearance_m: v.clearance_m,
-        obstacle_clearance_m: v.obstacle_clearance_m,
-        floor_clearance_m: v.floor_clearance_m,
-        torque_nm: v.torque_nm,
-        utilization: v.utilization,
-        verified: v.first_contact.is_none(),
-        first_contact: v.first_contact,
-        refinement: None,
-    }
+    v.into_motion(frames, times_s, duration)
 }
 
 /// Frames where the path needs them: `n` uniform in the top level's parameter, then every
@@ -127,6 +115,30 @@ pub(super) struct Verification {
     pub(super) utilization: Vec<Vec<Option<f64>>>,
     /// Postures checked: the frames and the points between them.
     pub(super) samples: u64,
+}
+
+impl Verification {
+    /// The motion of `frames` at `times_s` (lasting `duration`), with what was found.
+    pub(super) fn into_motion(
+        self,
+        frames: Vec<Config>,
+        times_s: Vec<f64>,
+        duration: f64,
+    ) -> Motion {
+        Motion {
+            frame_time_s: duration / (frames.len().max(2) - 1) as f64,
+            times_s,
+            frames,
+            clearance_m: self.clearance_m,
+            obstacle_clearance_m: self.obstacle_clearance_m,
+            floor_clearance_m: self.floor_clearance_m,
+            torque_nm: self.torque_nm,
+            utilization: self.utilization,
+            verified: self.first_contact.is_none(),
+            first_contact: self.first_contact,
+            refinement: None,
+        }
+    }
 }
 
 /// A frame's first contact, its clearances (to objects, to the floor), its torques, and the

@@ -100,6 +100,29 @@ pub struct Quality {
     pub held: Vec<HeldTilt>,
 }
 
+/// The figure's hands: its links named `hand*`.
+pub fn hand_links(fig: &crate::model::Figure) -> Vec<usize> {
+    fig.links()
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.name.starts_with("hand"))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Whether the root moves over `frames` (1 cm or a degree and more from where it starts): then
+/// hands are measured in the root's frame, their reach apart from the walk.
+pub fn walks(frames: &[crate::cspace::Config]) -> bool {
+    let Some(first) = frames.first() else {
+        return false;
+    };
+    let r0 = &first.root;
+    frames.iter().any(|c| {
+        (c.root.x_m - r0.x_m).hypot(c.root.y_m - r0.y_m) > 0.01
+            || crate::cspace::heading_diff(c.root.heading_rad, r0.heading_rad).abs() > 0.02
+    })
+}
+
 /// The quality figures of `motion`, a motion of `problem`.
 pub fn quality(problem: &Problem, motion: &Motion) -> Quality {
     let fig = &problem.figure;
@@ -234,19 +257,9 @@ pub fn quality(problem: &Problem, motion: &Motion) -> Quality {
     let share = |x: f64| if duration > 0.0 { x / duration } else { 0.0 };
 
     // Hands and held objects, from forward kinematics.
-    let hands: Vec<usize> = fig
-        .links()
-        .iter()
-        .enumerate()
-        .filter(|(_, l)| l.name.starts_with("hand"))
-        .map(|(i, _)| i)
-        .collect();
+    let hands = hand_links(fig);
     // A walking figure's hands are measured in its root frame: their reach, not the walk.
-    let walks = frames.iter().any(|c| {
-        let r0 = &frames[0].root;
-        (c.root.x_m - r0.x_m).hypot(c.root.y_m - r0.y_m) > 0.01
-            || crate::cspace::heading_diff(c.root.heading_rad, r0.heading_rad).abs() > 0.02
-    });
+    let walks = walks(frames);
     let mut data = KinematicsData::new(fig);
     let mut hand_pos: Vec<Vec<Vec3>> = vec![Vec::with_capacity(n); hands.len()];
     let mut hand_world: Vec<Vec<Vec3>> = vec![Vec::with_capacity(n); hands.len()];

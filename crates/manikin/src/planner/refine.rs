@@ -32,7 +32,7 @@ use serde::Serialize;
 
 use super::playback::{self, MIN_DURATION_S};
 use super::problem::Problem;
-use super::quality::{quality, Quality};
+use super::quality::{hand_links, quality, walks, Quality};
 use super::result::Motion;
 use super::settings::Settings;
 use super::stage::{usable_margin, Stage, Workspace};
@@ -133,26 +133,13 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
     let mut points = played.frames.clone();
     shortcut(&checker, settings, &mut points, &mut report);
     let mut points = relax(&checker, settings, &points, &mut report);
-    report.points_after = points.len();
     remove_corners(&checker, &mut points);
+    report.points_after = points.len();
     let samples = smooth(&checker, &points, &mut report);
     report.checks = checker.checks.get();
-    let frames = timed(problem, settings, &samples);
-
-    let v = playback::verify(problem, &frames.0);
-    let refined = Motion {
-        frame_time_s: frames.1[frames.1.len() - 1] / (frames.0.len().max(2) - 1) as f64,
-        times_s: frames.1,
-        frames: frames.0,
-        clearance_m: v.clearance_m,
-        obstacle_clearance_m: v.obstacle_clearance_m,
-        floor_clearance_m: v.floor_clearance_m,
-        torque_nm: v.torque_nm,
-        utilization: v.utilization,
-        verified: v.first_contact.is_none(),
-        first_contact: v.first_contact,
-        refinement: None,
-    };
+    let (frames, times) = timed(problem, settings, &samples);
+    let duration = times[times.len() - 1];
+    let refined = playback::verify(problem, &frames).into_motion(frames, times, duration);
     if let Some((at, what)) = &refined.first_contact {
         report.reason = Some(format!(
             "the refined motion failed verification at frame {at:.2} ({what})"
@@ -343,6 +330,48 @@ fn arc_step(a: &Config, b: &Config) -> f64 {
     (dq + dr * dr + dh * dh).sqrt()
 }
 
+/// A polyline of postures, read by its arc length in [`arc_step`]'s measure.
+struct ArcPath<'a> {
+    points: &'a [Config],
+    /// The arc length at each point, from 0.
+    arc: Vec<f64>,
+}
+
+impl<'a> ArcPath<'a> {
+    fn new(points: &'a [Config]) -> Self {
+        let mut arc = vec![0.0];
+        for w in points.windows(2) {
+            arc.push(arc[arc.len() - 1] + arc_step(&w[0], &w[1]));
+        }
+        ArcPath { points, arc }
+    }
+
+    fn length(&self) -> f64 {
+        self.arc[self.arc.len() - 1]
+    }
+
+    /// The posture at arc length `s` (the segments interpolated by the space's rule).
+    fn at(&self, s: f64) -> Config {
+        let (arc, points) = (&self.arc, self.points);
+        if points.len() < 2 {
+            return points[0].clone();
+        }
+        let j = arc
+            .partition_point(|x| *x <= s)
+            .saturating_sub(1)
+            .min(points.len() - 2);
+        let span = arc[j + 1] - arc[j];
+        let f = if span > 0.0 {
+            ((s - arc[j]) / span).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut c = points[j].clone();
+        c.set_between(&points[j], &points[j + 1], f);
+        c
+    }
+}
+
 /// Spacing of the relaxed path's points (in [`arc_step`]'s measure) and their fewest and most.
 const RELAX_SPACING: f64 = 0.05;
 /// See [`RELAX_SPACING`].
@@ -358,33 +387,15 @@ fn relax(
     points: &[Config],
     r: &mut Refinement,
 ) -> Vec<Config> {
-    let total: f64 = points.windows(2).map(|w| arc_step(&w[0], &w[1])).sum();
+    let line = ArcPath::new(points);
+    let total = line.length();
     let n = ((total / RELAX_SPACING).ceil() as usize + 1).clamp(RELAX_POINTS.0, RELAX_POINTS.1);
     if settings.motion.relax_sweeps == 0 || points.len() < 2 || total <= 0.0 {
         return points.to_vec();
     }
     // Evenly spaced points along the shortcut path (its segments are free).
-    let mut arc = vec![0.0];
-    for w in points.windows(2) {
-        arc.push(arc[arc.len() - 1] + arc_step(&w[0], &w[1]));
-    }
     let mut path: Vec<Config> = (0..n)
-        .map(|k| {
-            let s = total * k as f64 / (n - 1) as f64;
-            let j = arc
-                .partition_point(|x| *x <= s)
-                .saturating_sub(1)
-                .min(points.len() - 2);
-            let span = arc[j + 1] - arc[j];
-            let f = if span > 0.0 {
-                ((s - arc[j]) / span).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut c = points[j].clone();
-            c.set_between(&points[j], &points[j + 1], f);
-            c
-        })
+        .map(|k| line.at(total * k as f64 / (n - 1) as f64))
         .collect();
     path[n - 1] = points[points.len() - 1].clone();
     for _ in 0..settings.motion.relax_sweeps {
@@ -539,34 +550,9 @@ fn wrap(h: f64) -> f64 {
 /// of its arc length (joints in rad, root in m, heading in rad), for the duration of the module
 /// docs, at [`FRAME_RATE_HZ`] or more, and at most one [`FRAME_STEP`] apart.
 fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Config>, Vec<f64>) {
-    let mut arc = vec![0.0];
-    for w in samples.windows(2) {
-        let dq: f64 = w[0]
-            .q
-            .iter()
-            .zip(&w[1].q)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum();
-        let dr = (w[1].root.x_m - w[0].root.x_m).hypot(w[1].root.y_m - w[0].root.y_m);
-        let dh = heading_diff(w[0].root.heading_rad, w[1].root.heading_rad);
-        arc.push(arc[arc.len() - 1] + (dq + dr * dr + dh * dh).sqrt());
-    }
-    let total = arc[arc.len() - 1];
-    let at = |s: f64| {
-        let j = arc
-            .partition_point(|x| *x <= s)
-            .saturating_sub(1)
-            .min(samples.len() - 2);
-        let span = arc[j + 1] - arc[j];
-        let f = if span > 0.0 {
-            ((s - arc[j]) / span).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let mut c = samples[j].clone();
-        c.set_between(&samples[j], &samples[j + 1], f);
-        c
-    };
+    let line = ArcPath::new(samples);
+    let total = line.length();
+    let at = |s: f64| line.at(s);
     let frames_at = |n: usize| -> Vec<Config> {
         if samples.len() < 2 || total <= 0.0 {
             return vec![samples[0].clone(), samples[samples.len() - 1].clone()];
@@ -615,19 +601,9 @@ fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Con
 /// in the world) and root speed (m/s) of frames `dt` apart.
 fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64, f64) {
     let fig = &problem.figure;
-    let hands: Vec<usize> = fig
-        .links()
-        .iter()
-        .enumerate()
-        .filter(|(_, l)| l.name.starts_with("hand"))
-        .map(|(i, _)| i)
-        .collect();
+    let hands = hand_links(fig);
     // A walking figure's hands are limited in its root frame: their reach, not the walk.
-    let r0 = frames[0].root;
-    let walks = frames.iter().any(|c| {
-        (c.root.x_m - r0.x_m).hypot(c.root.y_m - r0.y_m) > 0.01
-            || heading_diff(c.root.heading_rad, r0.heading_rad).abs() > 0.02
-    });
+    let walks = walks(frames);
     let mut data = KinematicsData::new(fig);
     let mut tips: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
     let mut world: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
