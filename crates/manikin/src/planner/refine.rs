@@ -330,6 +330,102 @@ fn arc_step(a: &Config, b: &Config) -> f64 {
     (dq + dr * dr + dh * dh).sqrt()
 }
 
+/// Levels held objects ("level loads"): tips each back towards the up direction it was picked
+/// up with (its `keep_upright` axis, else the axis of the object that pointed up at the start),
+/// turning the DOFs that turn it about the hand: the holder's joint and the last DOF of the
+/// joint above (for the human, the wrist's flexion and deviation and the forearm's pronation).
+/// A few Gauss-Newton steps on the tilt angle, within the joint limits.
+struct Leveller<'a> {
+    problem: &'a Problem,
+    /// Per hold: its index, its object's up axis (object frame), the DOFs that level it.
+    holds: Vec<(usize, crate::geometry::Vec3, Vec<DofId>)>,
+    data: std::cell::RefCell<KinematicsData>,
+}
+
+impl<'a> Leveller<'a> {
+    fn new(problem: &'a Problem) -> Self {
+        let fig = &problem.figure;
+        let mut data = KinematicsData::new(fig);
+        let start = &problem.start;
+        forward_kinematics(fig, &start.root.transform(), &start.q, &mut data);
+        let holds = problem
+            .holds
+            .iter()
+            .enumerate()
+            .map(|(i, h)| {
+                let pose = problem.world().held_pose(h, &data);
+                let axis = h
+                    .upright
+                    .map_or(pose.rotation.inverse() * crate::geometry::Vec3::Z, |u| u.0);
+                let mut dofs = Vec::new();
+                if let Some(j) = fig.link(h.link).joint {
+                    dofs.extend(fig.joint(j).dofs.iter().copied());
+                    let above = fig.joint(j).parent;
+                    if let Some(pj) = fig.link(above).joint {
+                        dofs.extend(fig.joint(pj).dofs.last().copied());
+                    }
+                }
+                (i, axis, dofs)
+            })
+            .filter(|(_, _, d)| !d.is_empty())
+            .collect();
+        Leveller {
+            problem,
+            holds,
+            data: std::cell::RefCell::new(data),
+        }
+    }
+
+    fn active(&self) -> bool {
+        !self.holds.is_empty()
+    }
+
+    fn tilt(&self, c: &Config, hold: usize, axis: crate::geometry::Vec3) -> f64 {
+        let fig = &self.problem.figure;
+        let mut data = self.data.borrow_mut();
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        let pose = self
+            .problem
+            .world()
+            .held_pose(&self.problem.holds[hold], &data);
+        (pose.rotation * axis)
+            .dot(crate::geometry::Vec3::Z)
+            .clamp(-1.0, 1.0)
+            .acos()
+    }
+
+    fn level(&self, c: &mut Config) {
+        let fig = &self.problem.figure;
+        for (hold, axis, dofs) in &self.holds {
+            for _ in 0..3 {
+                let t0 = self.tilt(c, *hold, *axis);
+                if t0 < 1e-3 {
+                    break;
+                }
+                let h = 1e-5;
+                let grad: Vec<f64> = dofs
+                    .iter()
+                    .map(|d| {
+                        let mut e = c.clone();
+                        e.q[d.index()] += h;
+                        (self.tilt(&e, *hold, *axis) - t0) / h
+                    })
+                    .collect();
+                let g2: f64 = grad.iter().map(|g| g * g).sum();
+                if g2 < 1e-12 {
+                    break;
+                }
+                for (d, g) in dofs.iter().zip(&grad) {
+                    let dof = fig.dof(*d);
+                    let step = (-t0 * g / g2).clamp(-0.2, 0.2);
+                    let x = &mut c.q[d.index()];
+                    *x = (*x + step).clamp(dof.lower_rad, dof.upper_rad);
+                }
+            }
+        }
+    }
+}
+
 /// A polyline of postures, read by its arc length in [`arc_step`]'s measure.
 struct ArcPath<'a> {
     points: &'a [Config],
@@ -380,7 +476,8 @@ const RELAX_POINTS: (usize, usize) = (12, 160);
 /// Step 1b, path relaxation: the shortcut path resampled evenly, then `relax_sweeps` sweeps in
 /// which each inner point moves towards the middle of its neighbours (the whole step, else
 /// half, else a quarter) when it and its two segments stay free: the path tightens around the
-/// obstacles like a string pulled taut, in the full configuration space.
+/// obstacles like a string pulled taut, in the full configuration space. Held objects are
+/// levelled at each move where that stays free ([`Leveller`]).
 fn relax(
     checker: &Checker,
     settings: &Settings,
@@ -398,14 +495,23 @@ fn relax(
         .map(|k| line.at(total * k as f64 / (n - 1) as f64))
         .collect();
     path[n - 1] = points[points.len() - 1].clone();
+    let leveller = Leveller::new(checker.problem);
     for _ in 0..settings.motion.relax_sweeps {
         let mut moved = 0;
         for k in 1..n - 1 {
             let mut mid = path[k].clone();
             mid.set_between(&path[k - 1], &path[k + 1], 0.5);
-            for step in [1.0, 0.5, 0.25] {
+            // With held objects, each move also levels them; failing that, the move alone.
+            let level_first = [true, false]
+                .into_iter()
+                .filter(|l| !*l || leveller.active());
+            let tries = level_first.flat_map(|l| [(l, 1.0), (l, 0.5), (l, 0.25)]);
+            for (level, step) in tries {
                 let mut c = path[k].clone();
                 c.set_between(&path[k], &mid, step);
+                if level {
+                    leveller.level(&mut c);
+                }
                 if checker.free(&c)
                     && checker.segment_free(&path[k - 1], &c)
                     && checker.segment_free(&c, &path[k + 1])
@@ -637,4 +743,92 @@ fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64, f64) 
         walk = walk.max(dr / dt);
     }
     (joint, hand, hand_world, walk)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::Held;
+    use crate::geometry::{Shape, Transform, Vec3};
+    use crate::ids::ObjectId;
+    use crate::model::{build_human, BodyParameters, Sex};
+    use crate::scene::{Scene, SceneObject};
+
+    /// A can held upright in the left hand, the wrist then flexed and deviated and the forearm
+    /// turned: levelling brings it back upright by those DOFs alone.
+    #[test]
+    fn the_leveller_sets_a_tipped_can_upright_with_wrist_and_forearm() {
+        let figure = build_human(&BodyParameters {
+            stature_m: 1.75,
+            mass_kg: 75.0,
+            sex: Sex::Male,
+        })
+        .expect("the default human builds");
+        let mut start = Config {
+            root: figure.standing_root(0.0, 0.0, 0.0),
+            q: figure.posture("arms_forward").expect("posture").q.clone(),
+        };
+        let dof = |n: &str| figure.dof_by_name(n).expect("dof");
+        let elbow = dof("elbow_l_flexion");
+        start.q[elbow.index()] = 1.2;
+        let mut data = KinematicsData::new(&figure);
+        forward_kinematics(&figure, &start.root.transform(), &start.q, &mut data);
+        let hand = figure.link_by_name("hand_l").expect("hand");
+        let at = data.world_from_link[hand.index()].transform_point(figure.link(hand).tip_m);
+        let scene = Scene {
+            objects: vec![SceneObject {
+                name: "can".into(),
+                shape: Shape::Box {
+                    center: [0.0; 3],
+                    half_extents: [0.03, 0.03, 0.06],
+                    rotation: [0.0, 0.0, 0.0, 1.0],
+                },
+                world_from_object: Transform::from_translation(at),
+                holdable: true,
+                mass_kg: 0.5,
+                allowed_links: Vec::new(),
+            }],
+            floor: None,
+        };
+        let holds = vec![Held {
+            object: ObjectId::from_index(0),
+            link: hand,
+            link_from_object: data.world_from_link[hand.index()].inverse()
+                * scene.objects[0].world_from_object,
+            upright: None,
+        }];
+        let problem = Problem::new(
+            "level",
+            figure.clone(),
+            scene,
+            holds,
+            start.clone(),
+            start.clone(),
+        )
+        .expect("a valid problem");
+        let leveller = Leveller::new(&problem);
+        let axis = Vec3::Z;
+        assert!(leveller.tilt(&start, 0, axis) < 1e-6);
+        let mut tipped = start.clone();
+        tipped.q[dof("wrist_l_flexion").index()] += 0.5;
+        tipped.q[dof("wrist_l_deviation").index()] += 0.2;
+        tipped.q[dof("forearm_l_pronation").index()] -= 0.3;
+        let before = leveller.tilt(&tipped, 0, axis);
+        assert!(before > 0.4, "{before}");
+        let mut levelled = tipped.clone();
+        leveller.level(&mut levelled);
+        let after = leveller.tilt(&levelled, 0, axis);
+        assert!(after < 0.02, "tilt {before} -> {after}");
+        let turned = [
+            "wrist_l_flexion",
+            "wrist_l_deviation",
+            "forearm_l_pronation",
+        ]
+        .map(dof);
+        for (d, (a, b)) in tipped.q.iter().zip(&levelled.q).enumerate() {
+            if !turned.iter().any(|t| t.index() == d) {
+                assert_eq!(a, b, "DOF {} moved", figure.dofs()[d].name);
+            }
+        }
+    }
 }
