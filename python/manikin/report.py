@@ -353,8 +353,9 @@ def _draw_node(ax: Any, g: Glb, node: int, pose: np.ndarray, colour: str, px_per
 
 
 def _renders(result: ResultDir, paths: list[Path]) -> None:
-    """The figure in its scene at :data:`RENDER_PERCENTS` of the motion, seen from its front
-    left and its right, framed on the pelvis (2 m across, floor to 2 m)."""
+    """The figure in its scene at :data:`RENDER_PERCENTS` of the motion, seen from behind its
+    left shoulder (what it reaches for in view) and from its front right, framed on the pelvis
+    (2 m across, floor to 2 m)."""
     try:
         g = Glb.read(result.glb_path)
         tracks = g.tracks()
@@ -377,7 +378,7 @@ def _renders(result: ResultDir, paths: list[Path]) -> None:
         fig = _figure(PLOT_PX)
         centre = _pose(g, tracks, pelvis, k)
         heading = np.degrees(np.arctan2(centre[1, 0], centre[0, 0]))
-        for v, azim in enumerate((heading - 50.0, heading + 95.0)):
+        for v, azim in enumerate((heading + 140.0, heading - 60.0)):
             ax = fig.add_subplot(1, 2, v + 1, projection="3d")
             for i in bodies:
                 colour = "#d9a27a" if i in figure_links else ("#e8892b" if i in tracks else "#9aa3ad")

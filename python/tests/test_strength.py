@@ -67,8 +67,10 @@ def _sets(items: list[str]) -> list[str]:
 @pytest.fixture(scope="module")
 def plans(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str], tuple[Path, dict[str, Any]]]:
     cache: dict[str, tuple[Path, dict[str, Any]]] = {}
+    # The distance-only plan as played back from the search: the refinement would level the
+    # boxes and lower the wrist's torque (it never raises the peak), hiding what the search did.
     variants = {
-        "distance": [],
+        "distance": ["motion.refine=false"],
         "enforced": ["strength.enforce=true"],
     }
 
