@@ -133,9 +133,14 @@ class Settings:
         time_budget_s: float | None = None,
         seed: int | None = None,
         playback_frames: int | None = None,
+        refine: bool = True,
+        duration_s: float | None = None,
+        speed_scale: float = 1.0,
     ) -> None: ...
     @property
     def resolution_deg(self) -> float: ...
+    @property
+    def refine(self) -> bool: ...
 
 class Problem:
     def __init__(

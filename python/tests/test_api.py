@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -133,6 +134,15 @@ def test_a_problem_built_by_hand_plans_and_coal_verifies_it(tmp_path: Path) -> N
     # The same problem from two threads gives the same bytes.
     again = manikin.plan(problem, manikin.Settings(resolution_deg=6.0), threads=2)
     assert again.motion_json() == result.motion_json()
+    # Refined by default, timed like a reach (at rest at both ends); off, the played motion;
+    # a given duration is kept.
+    refined = json.loads(result.motion_json())
+    assert refined["refinement"]["applied"] and refined["quality"]["start_speed_fraction"] < 0.02
+    played = manikin.plan(problem, manikin.Settings(resolution_deg=6.0, refine=False), threads=1)
+    p = json.loads(played.motion_json())
+    assert not p["refinement"]["applied"] and p["quality"] == refined["refinement"]["before"]
+    timed = manikin.plan(problem, manikin.Settings(resolution_deg=6.0, duration_s=3.0), threads=1)
+    assert abs(json.loads(timed.motion_json())["frames"][-1]["time_s"] - 3.0) < 1e-9
 
 
 def test_bad_problems_and_settings_are_refused_with_what_is_wrong() -> None:
@@ -149,6 +159,10 @@ def test_bad_problems_and_settings_are_refused_with_what_is_wrong() -> None:
         manikin.Settings(t_steps=1)
     with pytest.raises(manikin.ManikinError, match="search mode"):
         manikin.Settings(search="bfs")
+    with pytest.raises(manikin.ManikinError, match="speed_scale"):
+        manikin.Settings(speed_scale=0.0)
+    with pytest.raises(manikin.ManikinError, match="duration_s"):
+        manikin.Settings(duration_s=-1.0)
     scene.add_box("a", size_m=(1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
     with pytest.raises(manikin.ManikinError, match="used twice"):
         scene.add_box("a", size_m=(1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))

@@ -143,7 +143,7 @@ pub struct Settings {
 impl Settings {
     /// Settings: the defaults, with any of these changed.
     #[new]
-    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, seed = None, playback_frames = None))]
+    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, seed = None, playback_frames = None, refine = true, duration_s = None, speed_scale = 1.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         search: &str,
@@ -153,8 +153,17 @@ impl Settings {
         time_budget_s: Option<f64>,
         seed: Option<u64>,
         playback_frames: Option<usize>,
+        refine: bool,
+        duration_s: Option<f64>,
+        speed_scale: f64,
     ) -> PyResult<Self> {
         let d = CoreSettings::default();
+        let motion = manikin::planner::MotionSettings {
+            refine,
+            duration_s,
+            speed_scale,
+            ..d.motion.clone()
+        };
         let s = CoreSettings {
             search: SearchMode::from_name(search).map_err(|e| bad_argument(e.to_string()))?,
             resolution_rad: resolution_deg.map_or(d.resolution_rad, f64::to_radians),
@@ -163,6 +172,7 @@ impl Settings {
             time_budget_s: time_budget_s.unwrap_or(d.time_budget_s),
             seed: seed.unwrap_or(d.seed),
             playback_frames: playback_frames.unwrap_or(d.playback_frames),
+            motion,
             ..d
         };
         s.validate().map_err(|e| bad_argument(e.to_string()))?;
@@ -173,6 +183,12 @@ impl Settings {
     #[getter]
     fn resolution_deg(&self) -> f64 {
         self.inner.resolution_rad.to_degrees()
+    }
+
+    /// Whether the played-back motion is refined (report 11.4).
+    #[getter]
+    fn refine(&self) -> bool {
+        self.inner.motion.refine
     }
 }
 
