@@ -487,18 +487,13 @@ mod tests {
         })
         .expect("the default human builds");
         let scene = Scene {
-            objects: vec![SceneObject {
-                name: "crate".into(),
-                shape: Shape::Box {
-                    center: [0.0; 3],
-                    half_extents: [0.1, 0.1, 0.1],
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                },
-                world_from_object: Transform::from_translation(Vec3::new(0.5, 0.0, 1.0)),
-                holdable: true,
-                mass_kg: 1.0,
-                allowed_links: Vec::new(),
-            }],
+            objects: vec![SceneObject::test_box(
+                "crate",
+                [0.1, 0.1, 0.1],
+                [0.5, 0.0, 1.0],
+                true,
+                1.0,
+            )],
             floor: Some(Floor {
                 height_m: 0.0,
                 allowed_links: Vec::new(),

@@ -253,7 +253,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
 mod tests {
     use super::*;
     use crate::collision::Held;
-    use crate::geometry::{Shape, Transform, Vec3};
+    use crate::geometry::Vec3;
     use crate::ids::ObjectId;
     use crate::kinematics::{forward_kinematics, KinematicsData};
     use crate::model::{build_human, BodyParameters, Sex};
@@ -262,21 +262,6 @@ mod tests {
     use crate::planner::settings::StrengthWeights;
     use crate::scene::{Floor, Scene, SceneObject};
     use crate::strength::StrengthModel;
-
-    fn block(name: &str, half: [f64; 3], at: [f64; 3], holdable: bool) -> SceneObject {
-        SceneObject {
-            name: name.into(),
-            shape: Shape::Box {
-                center: [0.0; 3],
-                half_extents: half,
-                rotation: [0.0, 0.0, 0.0, 1.0],
-            },
-            world_from_object: Transform::from_translation(Vec3::from_array(at)),
-            holdable,
-            mass_kg: 2.0,
-            allowed_links: Vec::new(),
-        }
-    }
 
     /// The right arm reaching forward past a block in front of its shoulder, a can held in the
     /// left hand, the floor; default strength.
@@ -303,8 +288,8 @@ mod tests {
         let at = data.world_from_link[hand.index()].transform_point(tip);
         let scene = Scene {
             objects: vec![
-                block("can", [0.03, 0.03, 0.06], at.to_array(), true),
-                block("shelf", [0.05, 0.1, 0.05], [0.25, -0.2, 1.35], false),
+                SceneObject::test_box("can", [0.03, 0.03, 0.06], at.to_array(), true, 2.0),
+                SceneObject::test_box("shelf", [0.05, 0.1, 0.05], [0.25, -0.2, 1.35], false, 2.0),
             ],
             floor: Some(Floor {
                 height_m: 0.0,
@@ -375,10 +360,7 @@ mod tests {
             start: &problem.start,
             goal: &problem.goal,
             settings: &settings,
-            limits: Limits {
-                deadline: None,
-                max_nodes: u64::MAX,
-            },
+            limits: Limits::NONE,
         };
         let axes = axes_of(&pb, false);
         let mut ws = Workspace::new(pb.figure, pb.start);
@@ -444,10 +426,7 @@ mod tests {
             start: &problem.start,
             goal: &problem.goal,
             settings: &settings,
-            limits: Limits {
-                deadline: None,
-                max_nodes: u64::MAX,
-            },
+            limits: Limits::NONE,
         };
         let (s, g) = (&problem.start.q, &problem.goal.q);
         let mut cfg = problem.start.clone();

@@ -264,8 +264,7 @@ fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r:
         let i = rng.random_range(0..points.len() - 2);
         let j = rng.random_range(i + 2..points.len());
         let d = rng.random_range(0..=dofs);
-        let mut trial: Vec<Config> = points[i..=j].to_vec();
-        let (a, b) = (points[i].clone(), points[j].clone());
+        let (a, b) = (&points[i], &points[j]);
         let moves = if d < dofs {
             (a.q[d] - b.q[d]).abs() > 1e-12
                 || points[i..=j].iter().any(|c| (c.q[d] - a.q[d]).abs() > 1e-9)
@@ -275,6 +274,8 @@ fn shortcut(checker: &Checker, settings: &Settings, points: &mut Vec<Config>, r:
         if !moves {
             continue;
         }
+        let (a, b) = (a.clone(), b.clone());
+        let mut trial: Vec<Config> = points[i..=j].to_vec();
         let m = (j - i) as f64;
         for (k, c) in trial.iter_mut().enumerate() {
             let f = k as f64 / m;
@@ -749,7 +750,7 @@ fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64, f64) 
 mod tests {
     use super::*;
     use crate::collision::Held;
-    use crate::geometry::{Shape, Transform, Vec3};
+    use crate::geometry::Vec3;
     use crate::ids::ObjectId;
     use crate::model::{build_human, BodyParameters, Sex};
     use crate::scene::{Scene, SceneObject};
@@ -776,18 +777,13 @@ mod tests {
         let hand = figure.link_by_name("hand_l").expect("hand");
         let at = data.world_from_link[hand.index()].transform_point(figure.link(hand).tip_m);
         let scene = Scene {
-            objects: vec![SceneObject {
-                name: "can".into(),
-                shape: Shape::Box {
-                    center: [0.0; 3],
-                    half_extents: [0.03, 0.03, 0.06],
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                },
-                world_from_object: Transform::from_translation(at),
-                holdable: true,
-                mass_kg: 0.5,
-                allowed_links: Vec::new(),
-            }],
+            objects: vec![SceneObject::test_box(
+                "can",
+                [0.03, 0.03, 0.06],
+                at.to_array(),
+                true,
+                0.5,
+            )],
             floor: None,
         };
         let holds = vec![Held {

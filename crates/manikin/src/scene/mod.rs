@@ -49,6 +49,32 @@ pub struct Scene {
     pub floor: Option<Floor>,
 }
 
+#[cfg(test)]
+impl SceneObject {
+    /// For tests: an axis-aligned box with these half extents centred at `at`, with no links
+    /// allowed to touch it.
+    pub(crate) fn test_box(
+        name: &str,
+        half_extents: [f64; 3],
+        at: [f64; 3],
+        holdable: bool,
+        mass_kg: f64,
+    ) -> SceneObject {
+        SceneObject {
+            name: name.into(),
+            shape: Shape::Box {
+                center: [0.0; 3],
+                half_extents,
+                rotation: [0.0, 0.0, 0.0, 1.0],
+            },
+            world_from_object: Transform::from_translation(crate::geometry::Vec3::from_array(at)),
+            holdable,
+            mass_kg,
+            allowed_links: Vec::new(),
+        }
+    }
+}
+
 impl Scene {
     /// The object of that name.
     pub fn object_by_name(&self, name: &str) -> Option<ObjectId> {

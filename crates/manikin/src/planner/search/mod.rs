@@ -197,6 +197,14 @@ pub struct Limits {
     pub max_nodes: u64,
 }
 
+impl Limits {
+    /// No deadline and no size limit.
+    pub const NONE: Limits = Limits {
+        deadline: None,
+        max_nodes: u64::MAX,
+    };
+}
+
 /// An entry of A*'s open list: estimated total cost, cost so far, node or region id.
 #[derive(Copy, Clone, PartialEq)]
 struct Open {
@@ -343,13 +351,6 @@ pub fn densify(axes: &[Axis], waypoints: &[Vec<f64>], max_step: &[f64]) -> Vec<V
 mod tests {
     use super::*;
 
-    fn unlimited() -> Limits {
-        Limits {
-            deadline: None,
-            max_nodes: u64::MAX,
-        }
-    }
-
     /// A 2-D maze: a wall at x = 0.5 with a gap only near y = 0.9.
     fn wall(p: &[f64]) -> bool {
         !((p[0] - 0.5).abs() < 0.06 && p[1] < 0.8)
@@ -371,7 +372,7 @@ mod tests {
                 &|| (),
                 &mut |_| 0.0,
                 &mut |_| None,
-                unlimited(),
+                Limits::NONE,
             );
             let path = r.expect("a path exists");
             let dense = densify(&axes, &path, &[0.01, 0.01]);
@@ -414,7 +415,7 @@ mod tests {
                 &|| (),
                 &mut |_| 0.0,
                 &mut |_| None,
-                unlimited(),
+                Limits::NONE,
             );
             let path = r.expect("a path exists, through t > 0.8 then back to t < 0.3");
             let dense = densify(&axes, &path, &[0.005, 0.005]);
@@ -451,7 +452,7 @@ mod tests {
             &|| (),
             &mut |_| 0.0,
             &mut |_| None,
-            unlimited(),
+            Limits::NONE,
         );
         assert_eq!(r, Err(SearchFailure::Disconnected));
         let (r, _) = search(
@@ -463,7 +464,7 @@ mod tests {
             &|| (),
             &mut |_| 0.0,
             &mut |_| None,
-            unlimited(),
+            Limits::NONE,
         );
         assert_eq!(r, Err(SearchFailure::StartBlocked));
     }
@@ -485,7 +486,7 @@ mod tests {
             &|| (),
             &mut |_| 0.0,
             &mut |_| None,
-            unlimited(),
+            Limits::NONE,
         );
         let path = r.expect("path through the wrap");
         let dense = densify(&axes, &path, &[0.05, 0.05]);

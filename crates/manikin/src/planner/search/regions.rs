@@ -289,13 +289,6 @@ mod tests {
         (&[3, 3, 3, 9], 0.3),
     ];
 
-    fn unlimited() -> Limits {
-        Limits {
-            deadline: None,
-            max_nodes: u64::MAX,
-        }
-    }
-
     #[test]
     fn regions_are_the_maximal_free_runs_of_each_slice() {
         for (k, (dims, blocked)) in CASES.iter().enumerate() {
@@ -303,7 +296,7 @@ mod tests {
                 let free = free_at(seed * 31 + k as u64, *blocked);
                 let test = |_: &mut (), p: &[f64]| free(&index_of(p));
                 let ax = axes(dims);
-                let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+                let mut lat = Lattice::new(&ax, &test, &|| (), Limits::NONE);
                 let n = dims[dims.len() - 1];
                 for sl in slices(dims) {
                     assert_eq!(
@@ -325,7 +318,7 @@ mod tests {
             let free = free_at(seed, 0.45);
             let test = |_: &mut (), p: &[f64]| free(&index_of(p));
             let ax = axes(&dims);
-            let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+            let mut lat = Lattice::new(&ax, &test, &|| (), Limits::NONE);
             let mut graph = RegionGraph {
                 regions: Vec::new(),
                 by_slice: HashMap::new(),
@@ -412,7 +405,7 @@ mod tests {
                 let connected = seen.contains(&g);
                 let test = |_: &mut (), p: &[f64]| free(&index_of(p));
                 let ax = axes(dims);
-                let mut lat = Lattice::new(&ax, &test, &|| (), unlimited());
+                let mut lat = Lattice::new(&ax, &test, &|| (), Limits::NONE);
                 let to_f = |c: &[usize]| c.iter().map(|x| *x as f64).collect::<Vec<f64>>();
                 let path = astar(&mut lat, &s, &g, &to_f(&s), &to_f(&g), &mut |_| 0.0);
                 assert_eq!(
