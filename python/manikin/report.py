@@ -260,7 +260,14 @@ def quality_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
         rows.append(("quality", _quality_text(q)))
     r = motion.get("refinement")
     if isinstance(r, dict):
-        if r.get("applied"):
+        back = r.get("draw_back_m")
+        if r.get("applied") and isinstance(back, (int, float)):
+            text = (
+                f"refined from the pull-back route: loads drawn back {100 * back:.0f} cm towards the body, "
+                f"{r.get('points_after', '?')} path points, "
+                f"{r.get('corners_rounded', '?')} corners rounded, {r.get('corners_kept', '?')} kept sharp"
+            )
+        elif r.get("applied"):
             text = (
                 f"refined: {r.get('points_before', '?')} -> {r.get('points_after', '?')} path points, "
                 f"{r.get('shortcuts_taken', '?')} of {r.get('shortcut_tries', '?')} shortcuts, "

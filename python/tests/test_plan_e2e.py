@@ -171,6 +171,26 @@ def test_example_plans_and_coal_verifies_the_glb(name: str, planned: Callable[[s
     assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), task.goal_q, atol=1e-9)
 
 
+def test_shelf_lift_other_draws_its_loads_back_and_carries_them_level(
+    planned: Callable[[str], Path],
+) -> None:
+    """The pull-back route (report 11.4, Lee et al. 1990): the can and the box come out of the
+    middle shelf drawn back towards the body, rise past the upper shelf's edge and go in again,
+    each hand on a path at most 1.6 times its straight line, the loads level all the way."""
+    motion = json.loads((planned("shelf-lift-other") / "motion.json").read_text())
+    r = motion["refinement"]
+    assert r["applied"], r["reason"]
+    # The can's back is 8.5 cm behind the hand and the shelf's edge 1 cm in front of the hand:
+    # a route that draws back less would hit the upper shelf.
+    assert r["draw_back_m"] is not None and 0.09 <= r["draw_back_m"] <= 0.4, r["draw_back_m"]
+    q = motion["quality"]
+    ratios = [h["path_ratio"] for h in q["hands"]]
+    assert all(x is not None and x <= 1.6 for x in ratios), ratios
+    assert [h["object"] for h in q["held"]] == ["can", "box"]
+    assert all(h["max_tilt_deg"] < 5.0 for h in q["held"]), q["held"]
+    assert q["start_speed_fraction"] < 0.02 and q["end_speed_fraction"] < 0.02
+
+
 def test_the_glb_checker_sees_a_collision_when_there_is_one(
     planned: Callable[[str], Path], tmp_path: Path
 ) -> None:

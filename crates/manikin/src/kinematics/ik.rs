@@ -131,7 +131,7 @@ pub const COMFORT_MARGIN_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// How hard a joint at `q` is pushed away from the nearer end of its range: 0 farther than
 /// [`COMFORT_MARGIN_RAD`] from both ends, growing linearly to the margin at a limit (rad).
-fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
+pub fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
     let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
     if q < dof.lower_rad + m {
         dof.lower_rad + m - q
@@ -160,6 +160,41 @@ pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
         .sum()
 }
 
+/// The targets' Jacobian over the active DOFs at the kinematics in `data` (orientation rows
+/// weighted as in the residual).
+fn jacobian(pb: &Problem, data: &KinematicsData, jac: &mut DMatrix<f64>, col: &mut [Vec3]) {
+    let mut row = 0;
+    for t in pb.targets {
+        let p = data.world_point(t.link, t.point_local);
+        point_jacobian(pb.figure, data, t.link, p, col);
+        for (c, d) in pb.active.iter().enumerate() {
+            let v = col[d.index()];
+            jac[(row, c)] = v.x;
+            jac[(row + 1, c)] = v.y;
+            jac[(row + 2, c)] = v.z;
+        }
+        row += 3;
+        if t.orientation.is_some() {
+            rotation_jacobian(pb.figure, data, t.link, col);
+            let k = defaults::IK_ORIENTATION_WEIGHT_M;
+            for (c, d) in pb.active.iter().enumerate() {
+                let v = col[d.index()] * k;
+                jac[(row, c)] = v.x;
+                jac[(row + 1, c)] = v.y;
+                jac[(row + 2, c)] = v.z;
+            }
+            row += 3;
+        }
+    }
+}
+
+fn rows(targets: &[IkTarget]) -> usize {
+    targets
+        .iter()
+        .map(|t| if t.orientation.is_some() { 6 } else { 3 })
+        .sum()
+}
+
 /// One damped-least-squares descent from `q` (modified in place).
 fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) {
     let Problem {
@@ -171,10 +206,7 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
         opts,
         ..
     } = *pb;
-    let rows: usize = targets
-        .iter()
-        .map(|t| if t.orientation.is_some() { 6 } else { 3 })
-        .sum();
+    let rows = rows(targets);
     let n = active.len();
     let mut e = DVector::zeros(rows);
     let mut jac = DMatrix::zeros(rows, n);
@@ -193,29 +225,7 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
         if pos <= opts.tolerance_m && ori <= opts.tolerance_rad {
             break;
         }
-        let mut row = 0;
-        for t in targets {
-            let p = data.world_point(t.link, t.point_local);
-            point_jacobian(figure, data, t.link, p, &mut col);
-            for (c, d) in active.iter().enumerate() {
-                let v = col[d.index()];
-                jac[(row, c)] = v.x;
-                jac[(row + 1, c)] = v.y;
-                jac[(row + 2, c)] = v.z;
-            }
-            row += 3;
-            if t.orientation.is_some() {
-                rotation_jacobian(figure, data, t.link, &mut col);
-                let k = defaults::IK_ORIENTATION_WEIGHT_M;
-                for (c, d) in active.iter().enumerate() {
-                    let v = col[d.index()] * k;
-                    jac[(row, c)] = v.x;
-                    jac[(row + 1, c)] = v.y;
-                    jac[(row + 2, c)] = v.z;
-                }
-                row += 3;
-            }
-        }
+        jacobian(pb, data, &mut jac, &mut col);
         // Damping shrinks with the residual: large steps stay bounded, the last ones converge fast.
         let lambda =
             (pos + defaults::IK_ORIENTATION_WEIGHT_M * ori).clamp(0.1 * opts.damping, opts.damping);
@@ -261,6 +271,68 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
         return best;
     }
     (pos, ori)
+}
+
+/// Steps of the comfort descent, and the largest and smallest step (rad, largest DOF).
+const COMFORT_STEPS: usize = 40;
+/// See [`COMFORT_STEPS`].
+const COMFORT_STEP_RAD: (f64, f64) = (0.1, 0.005);
+
+/// Lowers the [`discomfort`] of a converged posture `q` while it keeps reaching the targets:
+/// gradient steps projected into the null space of the targets' Jacobian (Liegeois 1977),
+/// each followed by a damped-least-squares return to the targets, taken while the discomfort
+/// falls and the posture stays converged; the step halves when it does not. Returns the
+/// residuals of the posture kept.
+fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) {
+    let (figure, active) = (pb.figure, pb.active);
+    let rows = rows(pb.targets);
+    let n = active.len();
+    let mut jac = DMatrix::zeros(rows, n);
+    let mut col = vec![Vec3::ZERO; figure.dof_count()];
+    let mut e = DVector::zeros(rows);
+    forward_kinematics(figure, pb.root, q, data);
+    let mut res = residuals(data, pb.targets, &mut e);
+    let mut cost = discomfort(figure, q, pb.q_rest);
+    let mut step = COMFORT_STEP_RAD.0;
+    let back = Problem { push: false, ..*pb };
+    for _ in 0..COMFORT_STEPS {
+        forward_kinematics(figure, pb.root, q, data);
+        jacobian(pb, data, &mut jac, &mut col);
+        let g = DVector::from_iterator(
+            n,
+            active.iter().map(|d| {
+                let (i, dof) = (d.index(), figure.dof(*d));
+                let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
+                2.0 * limit_push(dof, q[i]) / (m * m) - 0.2 * (q[i] - pb.q_rest[i])
+            }),
+        );
+        let lambda = 0.1 * pb.opts.damping;
+        let jjt = &jac * jac.transpose() + DMatrix::identity(rows, rows) * (lambda * lambda);
+        let Some(chol) = jjt.cholesky() else { break };
+        let dir = &g - jac.transpose() * chol.solve(&(&jac * &g));
+        let largest = dir.amax();
+        if largest < 1e-9 {
+            break;
+        }
+        let mut trial = q.to_vec();
+        for (c, d) in active.iter().enumerate() {
+            let dof = figure.dof(*d);
+            let i = d.index();
+            trial[i] = (q[i] + step * dir[c] / largest).clamp(dof.lower_rad, dof.upper_rad);
+        }
+        let r = descend(&back, &mut trial, data);
+        let c = discomfort(figure, &trial, pb.q_rest);
+        if r.0 <= pb.opts.tolerance_m && r.1 <= pb.opts.tolerance_rad && c < cost {
+            q.copy_from_slice(&trial);
+            (cost, res) = (c, r);
+        } else {
+            step *= 0.5;
+            if step < COMFORT_STEP_RAD.1 {
+                break;
+            }
+        }
+    }
+    res
 }
 
 /// Solves for joint angles that reach `targets`, starting from `q0`, within joint limits.
@@ -316,8 +388,12 @@ pub fn solve(
             opts,
             push,
         };
-        let (pos, ori) = descend(&problem, &mut q, &mut data);
-        let converged = pos <= opts.tolerance_m && ori <= opts.tolerance_rad;
+        let (mut pos, mut ori) = descend(&problem, &mut q, &mut data);
+        let mut converged = pos <= opts.tolerance_m && ori <= opts.tolerance_rad;
+        if converged && opts.comfort {
+            (pos, ori) = settle(&problem, &mut q, &mut data);
+            converged = pos <= opts.tolerance_m && ori <= opts.tolerance_rad;
+        }
         let mut result = IkResult {
             q,
             position_error_m: pos,

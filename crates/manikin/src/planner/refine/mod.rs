@@ -3,6 +3,10 @@
 //! shortened, smoothed and timed like a person's movement, and verified again exactly.
 //!
 //! Entry point: [`refine`]. Steps:
+//! 0. **The pull-back route** ([`carry`]): where the figure stands still and its hands move,
+//!    the hands' straight route, drawn back towards the body as far as it must, replaces the
+//!    played path when it is free; then step 1's shortcuts are left out (joint-space straight
+//!    lines would bow the hands out again) and the relaxation follows.
 //! 1. **Shortcuts** (random shortcutting, Geraerts & Overmars 2007): first partial shortcuts,
 //!    one DOF (or the root) straightened between two points of the path while the others keep
 //!    their course; then two points of the path are joined by the straight line in the full
@@ -26,19 +30,27 @@
 //!    between at [`VALIDATION_STEP`], exact, margin 0). A refined motion that fails it, or whose
 //!    peak utilization is higher, is dropped and the played motion kept, with the reason.
 
+mod carry;
+mod level;
+mod pull;
+mod timing;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::playback::{self, MIN_DURATION_S};
+use level::Leveller;
+use pull::HandPull;
+use timing::timed;
+
+use super::playback;
 use super::problem::Problem;
-use super::quality::{hand_links, quality, walks, Quality};
+use super::quality::{quality, walks, Quality};
 use super::result::Motion;
 use super::settings::Settings;
 use super::stage::{usable_margin, Stage, Workspace};
-use crate::cspace::{heading_diff, Config, FRAME_STEP, VALIDATION_STEP};
+use crate::cspace::{heading_diff, Config, VALIDATION_STEP};
 use crate::ids::{DofId, LinkId};
-use crate::kinematics::{forward_kinematics, KinematicsData};
 
 /// Peak joint speed of the timed motion (rad/s): the minimum-jerk peak (1.875 times the mean)
 /// of the unhurried 60 deg/s mean joint speed the played motion is timed at
@@ -73,6 +85,9 @@ pub struct Refinement {
     pub reason: Option<String>,
     /// The clearance margin the shortcuts and the curve keep (m).
     pub margin_m: f64,
+    /// The refinement started from the reducing-moment route ([`carry`]) with this draw-back
+    /// towards the body (m), instead of the played path.
+    pub draw_back_m: Option<f64>,
     /// Points of the played path, and of the path after shortcutting.
     pub points_before: usize,
     /// See `points_before`.
@@ -108,6 +123,7 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
         applied: false,
         reason: None,
         margin_m: 0.0,
+        draw_back_m: None,
         points_before: played.frames.len(),
         points_after: played.frames.len(),
         shortcut_tries: 0,
@@ -130,10 +146,28 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
     let checker = Checker::new(problem, settings, &played, peak);
     report.margin_m = checker.margin;
 
-    let mut points = played.frames.clone();
-    shortcut(&checker, settings, &mut points, &mut report);
-    let mut points = relax(&checker, settings, &points, &mut report);
-    remove_corners(&checker, &mut points);
+    let (first, last) = (&played.frames[0], &played.frames[played.frames.len() - 1]);
+    let points = match carry::route(&checker, first, last) {
+        // The reducing-moment route is short in the hands' space already: joint-space
+        // shortcuts would bow the hands out again.
+        Some((d, route)) => {
+            report.draw_back_m = Some(d);
+            relax(&checker, settings, &route, &mut report)
+        }
+        None => {
+            let mut points = played.frames.clone();
+            shortcut(&checker, settings, &mut points, &mut report);
+            let mut points = relax(&checker, settings, &points, &mut report);
+            remove_corners(&checker, &mut points);
+            points
+        }
+    };
+    // The refined motion starts and ends at the task's own postures exactly (the played frames
+    // may differ from them in the last bits, through the composition of the stages).
+    let mut points = points;
+    let n = points.len();
+    points[0].clone_from(&problem.start);
+    points[n - 1].clone_from(&problem.goal);
     report.points_after = points.len();
     let samples = smooth(&checker, &points, &mut report);
     report.checks = checker.checks.get();
@@ -331,111 +365,15 @@ fn arc_step(a: &Config, b: &Config) -> f64 {
     (dq + dr * dr + dh * dh).sqrt()
 }
 
-/// Levels held objects ("level loads"): tips each back towards the up direction it was picked
-/// up with (its `keep_upright` axis, else the axis of the object that pointed up at the start),
-/// turning the DOFs that turn it about the hand: the holder's joint and the last DOF of the
-/// joint above (for the human, the wrist's flexion and deviation and the forearm's pronation).
-/// A few Gauss-Newton steps on the tilt angle, within the joint limits.
-struct Leveller<'a> {
-    problem: &'a Problem,
-    /// Per hold: its index, its object's up axis (object frame), the DOFs that level it.
-    holds: Vec<(usize, crate::geometry::Vec3, Vec<DofId>)>,
-    data: std::cell::RefCell<KinematicsData>,
-}
-
-impl<'a> Leveller<'a> {
-    fn new(problem: &'a Problem) -> Self {
-        let fig = &problem.figure;
-        let mut data = KinematicsData::new(fig);
-        let start = &problem.start;
-        forward_kinematics(fig, &start.root.transform(), &start.q, &mut data);
-        let holds = problem
-            .holds
-            .iter()
-            .enumerate()
-            .map(|(i, h)| {
-                let pose = problem.world().held_pose(h, &data);
-                let axis = h
-                    .upright
-                    .map_or(pose.rotation.inverse() * crate::geometry::Vec3::Z, |u| u.0);
-                let mut dofs = Vec::new();
-                if let Some(j) = fig.link(h.link).joint {
-                    dofs.extend(fig.joint(j).dofs.iter().copied());
-                    let above = fig.joint(j).parent;
-                    if let Some(pj) = fig.link(above).joint {
-                        dofs.extend(fig.joint(pj).dofs.last().copied());
-                    }
-                }
-                (i, axis, dofs)
-            })
-            .filter(|(_, _, d)| !d.is_empty())
-            .collect();
-        Leveller {
-            problem,
-            holds,
-            data: std::cell::RefCell::new(data),
-        }
-    }
-
-    fn active(&self) -> bool {
-        !self.holds.is_empty()
-    }
-
-    fn tilt(&self, c: &Config, hold: usize, axis: crate::geometry::Vec3) -> f64 {
-        let fig = &self.problem.figure;
-        let mut data = self.data.borrow_mut();
-        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
-        let pose = self
-            .problem
-            .world()
-            .held_pose(&self.problem.holds[hold], &data);
-        (pose.rotation * axis)
-            .dot(crate::geometry::Vec3::Z)
-            .clamp(-1.0, 1.0)
-            .acos()
-    }
-
-    fn level(&self, c: &mut Config) {
-        let fig = &self.problem.figure;
-        for (hold, axis, dofs) in &self.holds {
-            for _ in 0..3 {
-                let t0 = self.tilt(c, *hold, *axis);
-                if t0 < 1e-3 {
-                    break;
-                }
-                let h = 1e-5;
-                let grad: Vec<f64> = dofs
-                    .iter()
-                    .map(|d| {
-                        let mut e = c.clone();
-                        e.q[d.index()] += h;
-                        (self.tilt(&e, *hold, *axis) - t0) / h
-                    })
-                    .collect();
-                let g2: f64 = grad.iter().map(|g| g * g).sum();
-                if g2 < 1e-12 {
-                    break;
-                }
-                for (d, g) in dofs.iter().zip(&grad) {
-                    let dof = fig.dof(*d);
-                    let step = (-t0 * g / g2).clamp(-0.2, 0.2);
-                    let x = &mut c.q[d.index()];
-                    *x = (*x + step).clamp(dof.lower_rad, dof.upper_rad);
-                }
-            }
-        }
-    }
-}
-
 /// A polyline of postures, read by its arc length in [`arc_step`]'s measure.
-struct ArcPath<'a> {
+pub(super) struct ArcPath<'a> {
     points: &'a [Config],
     /// The arc length at each point, from 0.
     arc: Vec<f64>,
 }
 
 impl<'a> ArcPath<'a> {
-    fn new(points: &'a [Config]) -> Self {
+    pub(super) fn new(points: &'a [Config]) -> Self {
         let mut arc = vec![0.0];
         for w in points.windows(2) {
             arc.push(arc[arc.len() - 1] + arc_step(&w[0], &w[1]));
@@ -443,12 +381,12 @@ impl<'a> ArcPath<'a> {
         ArcPath { points, arc }
     }
 
-    fn length(&self) -> f64 {
+    pub(super) fn length(&self) -> f64 {
         self.arc[self.arc.len() - 1]
     }
 
     /// The posture at arc length `s` (the segments interpolated by the space's rule).
-    fn at(&self, s: f64) -> Config {
+    pub(super) fn at(&self, s: f64) -> Config {
         let (arc, points) = (&self.arc, self.points);
         if points.len() < 2 {
             return points[0].clone();
@@ -477,8 +415,10 @@ const RELAX_POINTS: (usize, usize) = (12, 160);
 /// Step 1b, path relaxation: the shortcut path resampled evenly, then `relax_sweeps` sweeps in
 /// which each inner point moves towards the middle of its neighbours (the whole step, else
 /// half, else a quarter) when it and its two segments stay free: the path tightens around the
-/// obstacles like a string pulled taut, in the full configuration space. Held objects are
-/// levelled at each move where that stays free ([`Leveller`]).
+/// obstacles like a string pulled taut, in the full configuration space. Each point first tries
+/// the move that also brings its hands to the middle of their neighbours' ([`HandPull`]), so the
+/// hands' paths tighten too, then the joints' move alone. Held objects are levelled at each move
+/// where that stays free ([`Leveller`]).
 fn relax(
     checker: &Checker,
     settings: &Settings,
@@ -497,29 +437,43 @@ fn relax(
         .collect();
     path[n - 1] = points[points.len() - 1].clone();
     let leveller = Leveller::new(checker.problem);
+    let pull = HandPull::new(checker.problem, walks(points));
     for _ in 0..settings.motion.relax_sweeps {
         let mut moved = 0;
         for k in 1..n - 1 {
             let mut mid = path[k].clone();
             mid.set_between(&path[k - 1], &path[k + 1], 0.5);
+            // The hands pulled towards the middle of their neighbours' first, then the
+            // joints alone.
+            let mut aims = Vec::with_capacity(2);
+            if pull.active() {
+                let (a, b) = (pull.tips(&path[k - 1]), pull.tips(&path[k + 1]));
+                let targets: Vec<_> = a.iter().zip(&b).map(|(a, b)| (*a + *b) * 0.5).collect();
+                aims.push(pull.towards(&path[k], &mid, &targets));
+            }
+            aims.push(mid);
             // With held objects, each move also levels them; failing that, the move alone.
             let level_first = [true, false]
                 .into_iter()
                 .filter(|l| !*l || leveller.active());
-            let tries = level_first.flat_map(|l| [(l, 1.0), (l, 0.5), (l, 0.25)]);
-            for (level, step) in tries {
-                let mut c = path[k].clone();
-                c.set_between(&path[k], &mid, step);
-                if level {
-                    leveller.level(&mut c);
-                }
-                if checker.free(&c)
-                    && checker.segment_free(&path[k - 1], &c)
-                    && checker.segment_free(&c, &path[k + 1])
-                {
-                    path[k] = c;
-                    moved += 1;
-                    break;
+            let tries: Vec<(bool, f64)> = level_first
+                .flat_map(|l| [(l, 1.0), (l, 0.5), (l, 0.25)])
+                .collect();
+            'aims: for aim in &aims {
+                for &(level, step) in &tries {
+                    let mut c = path[k].clone();
+                    c.set_between(&path[k], aim, step);
+                    if level {
+                        leveller.level(&mut c);
+                    }
+                    if checker.free(&c)
+                        && checker.segment_free(&path[k - 1], &c)
+                        && checker.segment_free(&c, &path[k + 1])
+                    {
+                        path[k] = c;
+                        moved += 1;
+                        break 'aims;
+                    }
                 }
             }
         }
@@ -650,181 +604,5 @@ fn wrap(h: f64) -> f64 {
         w - t
     } else {
         w
-    }
-}
-
-/// Step 3: the frames and their times: the samples' polyline traversed by minimum-jerk timing
-/// of its arc length (joints in rad, root in m, heading in rad), for the duration of the module
-/// docs, at [`FRAME_RATE_HZ`] or more, and at most one [`FRAME_STEP`] apart.
-fn timed(problem: &Problem, settings: &Settings, samples: &[Config]) -> (Vec<Config>, Vec<f64>) {
-    let line = ArcPath::new(samples);
-    let total = line.length();
-    let at = |s: f64| line.at(s);
-    let frames_at = |n: usize| -> Vec<Config> {
-        if samples.len() < 2 || total <= 0.0 {
-            return vec![samples[0].clone(), samples[samples.len() - 1].clone()];
-        }
-        let mut f: Vec<Config> = (0..n)
-            .map(|k| {
-                let tau = k as f64 / (n - 1) as f64;
-                at(total * tau.powi(3) * (10.0 - 15.0 * tau + 6.0 * tau * tau))
-            })
-            .collect();
-        f[0] = samples[0].clone();
-        f[n - 1] = samples[samples.len() - 1].clone();
-        f
-    };
-    // Peaks at a duration of 1 s; speeds scale as 1 / duration.
-    let probe = frames_at(400);
-    let dt = 1.0 / 399.0;
-    let (joint, hand, hand_world, walk) = peaks(problem, &probe, dt);
-    let mut duration = (joint / JOINT_PEAK_RAD_S)
-        .max(hand / HAND_PEAK_M_S)
-        .max(hand_world / HAND_WORLD_PEAK_M_S)
-        .max(walk / WALK_PEAK_M_S)
-        .max(MIN_DURATION_S);
-    if let Some(d) = settings.motion.duration_s {
-        duration = d;
-    }
-    duration /= settings.motion.speed_scale;
-    let mut n = ((duration * FRAME_RATE_HZ).ceil() as usize + 1).max(settings.playback_frames);
-    let mut frames = frames_at(n);
-    while n < playback::MAX_FRAMES
-        && frames
-            .windows(2)
-            .any(|w| FRAME_STEP.steps(&w[0], &w[1]) > 1.0)
-    {
-        n = (2 * n - 1).min(playback::MAX_FRAMES);
-        frames = frames_at(n);
-    }
-    let n = frames.len();
-    let times = (0..n)
-        .map(|k| duration * k as f64 / (n - 1) as f64)
-        .collect();
-    (frames, times)
-}
-
-/// Peak joint speed (rad/s), hand-tip speed (m/s; in the root frame when the root moves, and
-/// in the world) and root speed (m/s) of frames `dt` apart.
-fn peaks(problem: &Problem, frames: &[Config], dt: f64) -> (f64, f64, f64, f64) {
-    let fig = &problem.figure;
-    let hands = hand_links(fig);
-    // A walking figure's hands are limited in its root frame: their reach, not the walk.
-    let walks = walks(frames);
-    let mut data = KinematicsData::new(fig);
-    let mut tips: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
-    let mut world: Vec<Vec<crate::geometry::Vec3>> = Vec::with_capacity(frames.len());
-    for c in frames {
-        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
-        let frame = if walks {
-            c.root.transform().inverse()
-        } else {
-            crate::geometry::Transform::IDENTITY
-        };
-        let at: Vec<crate::geometry::Vec3> = hands
-            .iter()
-            .map(|&l| data.world_from_link[l].transform_point(fig.links()[l].tip_m))
-            .collect();
-        tips.push(at.iter().map(|p| frame.transform_point(*p)).collect());
-        world.push(at);
-    }
-    let (mut joint, mut hand, mut walk) = (0.0f64, 0.0f64, 0.0f64);
-    let hand_world = world
-        .windows(2)
-        .flat_map(|t| t[0].iter().zip(&t[1]).map(|(a, b)| (*b - *a).length() / dt))
-        .fold(0.0, f64::max);
-    for (w, t) in frames.windows(2).zip(tips.windows(2)) {
-        for (a, b) in w[0].q.iter().zip(&w[1].q) {
-            joint = joint.max((b - a).abs() / dt);
-        }
-        for (a, b) in t[0].iter().zip(&t[1]) {
-            hand = hand.max((*b - *a).length() / dt);
-        }
-        let dr = (w[1].root.x_m - w[0].root.x_m).hypot(w[1].root.y_m - w[0].root.y_m);
-        walk = walk.max(dr / dt);
-    }
-    (joint, hand, hand_world, walk)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::collision::Held;
-    use crate::geometry::Vec3;
-    use crate::ids::ObjectId;
-    use crate::model::{build_human, BodyParameters, Sex};
-    use crate::scene::{Scene, SceneObject};
-
-    /// A can held upright in the left hand, the wrist then flexed and deviated and the forearm
-    /// turned: levelling brings it back upright by those DOFs alone.
-    #[test]
-    fn the_leveller_sets_a_tipped_can_upright_with_wrist_and_forearm() {
-        let figure = build_human(&BodyParameters {
-            stature_m: 1.75,
-            mass_kg: 75.0,
-            sex: Sex::Male,
-        })
-        .expect("the default human builds");
-        let mut start = Config {
-            root: figure.standing_root(0.0, 0.0, 0.0),
-            q: figure.posture("arms_forward").expect("posture").q.clone(),
-        };
-        let dof = |n: &str| figure.dof_by_name(n).expect("dof");
-        let elbow = dof("elbow_l_flexion");
-        start.q[elbow.index()] = 1.2;
-        let mut data = KinematicsData::new(&figure);
-        forward_kinematics(&figure, &start.root.transform(), &start.q, &mut data);
-        let hand = figure.link_by_name("hand_l").expect("hand");
-        let at = data.world_from_link[hand.index()].transform_point(figure.link(hand).tip_m);
-        let scene = Scene {
-            objects: vec![SceneObject::test_box(
-                "can",
-                [0.03, 0.03, 0.06],
-                at.to_array(),
-                true,
-                0.5,
-            )],
-            floor: None,
-        };
-        let holds = vec![Held {
-            object: ObjectId::from_index(0),
-            link: hand,
-            link_from_object: data.world_from_link[hand.index()].inverse()
-                * scene.objects[0].world_from_object,
-            upright: None,
-        }];
-        let problem = Problem::new(
-            "level",
-            figure.clone(),
-            scene,
-            holds,
-            start.clone(),
-            start.clone(),
-        )
-        .expect("a valid problem");
-        let leveller = Leveller::new(&problem);
-        let axis = Vec3::Z;
-        assert!(leveller.tilt(&start, 0, axis) < 1e-6);
-        let mut tipped = start.clone();
-        tipped.q[dof("wrist_l_flexion").index()] += 0.5;
-        tipped.q[dof("wrist_l_deviation").index()] += 0.2;
-        tipped.q[dof("forearm_l_pronation").index()] -= 0.3;
-        let before = leveller.tilt(&tipped, 0, axis);
-        assert!(before > 0.4, "{before}");
-        let mut levelled = tipped.clone();
-        leveller.level(&mut levelled);
-        let after = leveller.tilt(&levelled, 0, axis);
-        assert!(after < 0.02, "tilt {before} -> {after}");
-        let turned = [
-            "wrist_l_flexion",
-            "wrist_l_deviation",
-            "forearm_l_pronation",
-        ]
-        .map(dof);
-        for (d, (a, b)) in tipped.q.iter().zip(&levelled.q).enumerate() {
-            if !turned.iter().any(|t| t.index() == d) {
-                assert_eq!(a, b, "DOF {} moved", figure.dofs()[d].name);
-            }
-        }
     }
 }
