@@ -6,8 +6,9 @@ as the Playback algorithm plays it, at an even pace) and on, and the figures of 
 ``quality`` are printed side by side: duration, each hand's path over its straight line and peak
 speed, peak joint speed, speed at the first and last frame (share of the peak), the share of the
 moving time with two or more limbs moving, the share of the time with a moving joint within
-5 degrees of a limit, spectral arc length (SPARC) of the whole-body joint speed, and each held
-object's largest tilt. The figures are also written to ``bench/out/motion_quality.json``.
+5 degrees of a limit (and without the DOFs that are near a limit at the start or the goal: the
+time the path itself spends there), spectral arc length (SPARC) of the whole-body joint speed, each held
+object's largest tilt, the refinement's pull-back draw-back and the peak strength utilization. The figures are also written to ``bench/out/motion_quality.json``.
 Nothing is asserted here: benchmarks report, tests check.
 """
 
@@ -39,6 +40,8 @@ def figures(q: dict[str, Any]) -> dict[str, Any]:
         "limbs_together_pct": None if q["simultaneity"] is None else round(100 * q["simultaneity"]),
         "near_limit_pct": round(100 * q["near_limit_fraction"]),
         "near_limit_dofs": [n for n, f in q["near_limit_dofs"] if f >= 0.05],
+        "near_limit_en_route_pct": round(100 * q["near_limit_fraction_en_route"]),
+        "at_limit_at_ends": q["limit_at_ends_dofs"],
         "sparc": round(q["sparc"], 2),
         "held_tilt_deg": {h["object"]: round(h["max_tilt_deg"]) for h in q["held"]},
     }
@@ -64,6 +67,9 @@ def main() -> int:
             f["verified"] = motion["verification"]["verified"]
             ref = motion.get("refinement") or {}
             f["refined"] = bool(ref.get("applied"))
+            f["draw_back_m"] = ref.get("draw_back_m")
+            peak = (motion.get("strength") or {}).get("peak") or {}
+            f["peak_utilization"] = None if peak.get("utilization") is None else round(peak["utilization"], 3)
             row["refined" if refine else "played"] = f
         out[name] = row
         print(f"\n{name}")

@@ -183,10 +183,8 @@ fn solve_targets(
     }
     let root_t: Transform = config.root.transform();
     let mut scratch = KinematicsData::new(figure);
-    // With `comfort`, the most comfortable of the collision-free postures that reach the
-    // targets. Not the default yet: on `shelf-lift` with a 5th-percentile woman the comfortable
-    // start and goal leave the left wrist's group without a path (the planner does not yet
-    // backtrack into the earlier groups), where the first posture found plans.
+    // With `comfort` (the default), the most comfortable of the collision-free postures that
+    // reach the targets; without, the first found.
     let opts = IkOptions {
         seed,
         comfort: end.comfort,

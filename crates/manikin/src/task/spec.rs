@@ -293,7 +293,7 @@ pub enum ShapeSpec {
 }
 
 /// `[start]` or `[goal]`.
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct EndSpec {
     /// A named posture of the figure; default `rest`.
@@ -308,9 +308,26 @@ pub struct EndSpec {
     #[serde(default)]
     pub targets: Vec<TargetSpec>,
     /// Of the collision-free postures that reach the targets, take the most comfortable (away
-    /// from the ends of the joint ranges, near the posture) instead of the first found.
-    #[serde(default)]
+    /// from the ends of the joint ranges, near the posture; the default) instead of the first
+    /// found (`false`).
+    #[serde(default = "yes")]
     pub comfort: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for EndSpec {
+    fn default() -> Self {
+        EndSpec {
+            posture: None,
+            angles_deg: Default::default(),
+            root: RootSpec::default(),
+            targets: Vec::new(),
+            comfort: true,
+        }
+    }
 }
 
 /// `root = { position_m = [x, y], heading_deg = h }`.

@@ -14,6 +14,8 @@
 //! refinement's rule (the margin, and no DOF's utilization over the played peak).
 
 use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 use super::super::problem::Problem;
 use super::super::quality::hand_links;
@@ -21,7 +23,7 @@ use super::Checker;
 use crate::cspace::Config;
 use crate::geometry::{Quat, Vec3};
 use crate::ids::{DofId, LinkId};
-use crate::kinematics::ik::limit_push;
+use crate::kinematics::ik::{limit_push, COMFORT_MARGIN_RAD};
 use crate::kinematics::{
     dofs_moving, forward_kinematics, point_jacobian, rotation_jacobian, KinematicsData,
 };
@@ -33,6 +35,27 @@ use crate::kinematics::{
 struct Style {
     line_pull: f64,
     trunk: f64,
+}
+
+/// Random nudges a route's step tries when no style's posture is free, and their size (rad,
+/// each DOF at most).
+const NUDGES: usize = 24;
+/// See [`NUDGES`].
+const NUDGE_RAD: f64 = 0.15;
+
+/// Random nudges tried per draw-back at a share of the way that has no free one.
+const GRID_NUDGES: usize = 4;
+
+/// `c` with each DOF that moves the hands nudged by up to [`NUDGE_RAD`], within its limits.
+fn nudged(arms: &Arms, c: &Config, rng: &mut ChaCha8Rng) -> Config {
+    let mut seed = c.clone();
+    for d in arms.dofs {
+        let dof = arms.problem.figure.dof(*d);
+        let x = &mut seed.q[d.index()];
+        let u: f64 = rng.random_range(-1.0..1.0);
+        *x = (*x + NUDGE_RAD * u).clamp(dof.lower_rad, dof.upper_rad);
+    }
+    seed
 }
 
 /// The styles a route's step tries, in turn, until its posture is free; the first is the
@@ -261,6 +284,7 @@ impl Lead<'_> {
             }
         }
         let mut least = vec![(0.0, 0.0)];
+        let mut rng = ChaCha8Rng::seed_from_u64(0x9a11_bac4);
         for k in 1..=n {
             let f = k as f64 / n as f64;
             let mut next: Vec<Option<Config>> = vec![None; m + 1];
@@ -279,6 +303,20 @@ impl Lead<'_> {
                         }
                     }
                 }
+            }
+            // None free: the reached postures nudged at random and followed back, the least
+            // draw-back first.
+            if found.is_none() {
+                found = (0..=m).find_map(|j| {
+                    let c = next[j].clone()?;
+                    let d = j as f64 * DRAW_BACK_STEP_M;
+                    let t = (0..GRID_NUDGES).find_map(|_| {
+                        let t = self.at(&nudged(&self.arms, &c, &mut rng), f, d, data)?;
+                        self.checker.free(&t).then_some(t)
+                    })?;
+                    next[j] = Some(t);
+                    Some(d)
+                });
             }
             least.push((f, found?));
             row = next;
@@ -357,6 +395,7 @@ fn follow(
     let n = ((longest / STEP_M).ceil() as usize).max(2);
     let mut path = vec![start.clone()];
     let mut c = start.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(0x9a11_bac4);
     for k in 1..n {
         let f = k as f64 / n as f64;
         let mut line = start.clone();
@@ -370,12 +409,21 @@ fn follow(
             .collect();
         // The first style whose posture and step are free.
         let prev = &path[path.len() - 1];
+        let free = |t: &Config| checker.free(t) && checker.segment_free(prev, t);
         let c_next = STYLES.iter().find_map(|style| {
             let t = track(arms, *style, &c, &line, &targets, data)?;
-            let ok = checker.free(&t) && checker.segment_free(prev, &t);
-            ok.then_some(t)
+            free(&t).then_some(t)
         });
-        c = c_next?;
+        // Failing those, the posture before nudged at random (seeded) and followed back to the
+        // hands' targets: another posture of the figure's self-motion that holds the hands there.
+        c = match c_next {
+            Some(t) => t,
+            None => (0..NUDGES).find_map(|_| {
+                let seed = nudged(arms, &c, &mut rng);
+                let t = track(arms, STYLES[0], &seed, &line, &targets, data)?;
+                free(&t).then_some(t)
+            })?,
+        };
         path.push(c.clone());
     }
     if !checker.segment_free(&path[path.len() - 1], goal) {
@@ -446,17 +494,28 @@ fn track(
             n,
             dofs.iter().map(|d| {
                 let i = d.index();
-                style.line_pull * (line.q[i] - c.q[i]) + 0.5 * limit_push(fig.dof(*d), c.q[i])
+                style.line_pull * (line.q[i] - c.q[i]) + 1.0 * limit_push(fig.dof(*d), c.q[i])
             }),
         );
         if step > 0 && pos <= TOLERANCE.0 && ori <= TOLERANCE.1 {
             return Some(c);
         }
-        // Weighted least squares: the trunk's columns scaled by its weight, the step by it again.
-        for (k, sh) in shared.iter().enumerate() {
-            if *sh {
-                jac.column_mut(k).scale_mut(style.trunk);
-            }
+        // Weighted least squares: the trunk's columns scaled by its weight, and every DOF's by
+        // how far it is from the ends of its range within the comfort margin (a joint near a
+        // limit moves little while others can move instead); the step scaled by them again.
+        let weight: Vec<f64> = dofs
+            .iter()
+            .zip(shared)
+            .map(|(d, sh)| {
+                let dof = fig.dof(*d);
+                let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
+                let room = (c.q[d.index()] - dof.lower_rad).min(dof.upper_rad - c.q[d.index()]);
+                let near = (room / m).clamp(0.05, 1.0);
+                near * if *sh { style.trunk } else { 1.0 }
+            })
+            .collect();
+        for (k, w) in weight.iter().enumerate() {
+            jac.column_mut(k).scale_mut(*w);
         }
         // DOFs held at a limit by the step are taken out of it and the step solved again
         // (a clamping loop), so that the others take up their share.
@@ -494,10 +553,8 @@ fn track(
                 break;
             }
         }
-        for (k, sh) in shared.iter().enumerate() {
-            if *sh {
-                dq[k] *= style.trunk;
-            }
+        for (k, w) in weight.iter().enumerate() {
+            dq[k] *= w;
         }
         let largest = dq.amax();
         if largest > 0.1 {
