@@ -189,6 +189,16 @@ def test_shelf_lift_other_draws_its_loads_back_and_carries_them_level(
     assert [h["object"] for h in q["held"]] == ["can", "box"]
     assert all(h["max_tilt_deg"] < 5.0 for h in q["held"]), q["held"]
     assert q["start_speed_fraction"] < 0.02 and q["end_speed_fraction"] < 0.02
+    # The task keeps both upright within 15 degrees; read independently from the GLB's object
+    # tracks, each object's up axis stays within that of where it was picked up at every frame.
+    assert [round(h["tolerance_deg"], 9) for h in q["held"]] == [15.0, 15.0]
+    g = Glb.read(planned("shelf-lift-other") / "motion.glb")
+    for name in ("can", "box"):
+        t, r = g.tracks()[g.node_index(name)]
+        poses = np.linalg.inv(Y_UP) @ sample_poses(t, r)
+        up = poses[:, :3, :3] @ (poses[0, :3, :3].T @ np.array([0.0, 0.0, 1.0]))
+        tilt = np.degrees(np.arccos(np.clip(up[:, 2], -1.0, 1.0)))
+        assert tilt.max() < 5.0, (name, tilt.max())
 
 
 def test_the_glb_checker_sees_a_collision_when_there_is_one(

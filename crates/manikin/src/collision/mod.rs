@@ -19,6 +19,7 @@
 pub mod allowed;
 mod contacts;
 mod pair;
+mod upright;
 
 pub use allowed::AllowedPairs;
 pub use pair::shape_query;
@@ -416,6 +417,19 @@ impl CollisionWorld {
             }
         }
         best
+    }
+
+    /// Whether held object `h` at world pose `pose` comes closer than `margin` to the scene.
+    pub fn held_hits_scene_at(&self, h: &Held, pose: &Transform, margin: f64) -> bool {
+        let o = &self.objects[h.object.index()];
+        self.shapes_hit_scene(
+            std::slice::from_ref(&o.collider),
+            pose,
+            None,
+            Some(h.object.index()),
+            margin,
+        )
+        .is_some()
     }
 
     /// Whether held object `h`, with the figure at `data`, comes closer than `margin` to the scene

@@ -461,7 +461,7 @@ mod tests {
             ws.cfg.q[flexion.index()] += deg.to_radians();
             ws.update_kinematics(fig);
             let tilt = hold.tilt(&problem.world().held_pose(hold, &ws.data));
-            (tilt, stage.free(&ws.data, 0.0))
+            (tilt, stage.free(&ws, 0.0))
         };
         let (t0, free0) = tilt_at(0.0);
         assert!(t0 < 1e-6 && free0, "{t0}");
@@ -469,5 +469,39 @@ mod tests {
         assert!(t1 > 0.2 && t1 < 0.5 && free1, "{t1}");
         let (t2, free2) = tilt_at(60.0);
         assert!(t2 > 0.5 && !free2, "{t2}");
+    }
+
+    /// While the wrist is still to be planned, a stage that tips the held can past its
+    /// tolerance keeps the cell free when the wrist can still level it, and not otherwise.
+    #[test]
+    fn a_tipped_object_the_later_wrist_can_level_stays_free() {
+        let problem = reach_problem();
+        let fig = &problem.figure;
+        let links =
+            ["upper_arm_l", "forearm_l", "hand_l"].map(|n| fig.link_by_name(n).expect("link"));
+        let mut stage = Stage::new(fig, problem.world(), links.to_vec(), Vec::new(), false);
+        let hold = &problem.holds[0];
+        let dof = |n: &str| fig.dof_by_name(n).expect("dof");
+        let mut ws = Workspace::new(fig, &problem.start);
+        ws.cfg.q[dof("wrist_l_flexion").index()] += 60f64.to_radians();
+        ws.update_kinematics(fig);
+        let tilt = hold.tilt(&problem.world().held_pose(hold, &ws.data));
+        assert!(tilt > 0.5 && !stage.free(&ws, 0.0), "{tilt}");
+        let wrist = [
+            dof("wrist_l_flexion"),
+            dof("wrist_l_deviation"),
+            dof("forearm_l_pronation"),
+        ];
+        assert_eq!(hold.levelling_dofs(fig), wrist.to_vec());
+        // Without free DOFs the least tilt is the tilt; with the wrist's, under the tolerance.
+        assert!((hold.least_tilt(fig, &ws.data, &ws.cfg.q, &[]) - tilt).abs() < 1e-12);
+        let least = hold.least_tilt(fig, &ws.data, &ws.cfg.q, &wrist);
+        assert!(least < 0.05, "{least}");
+        stage.set_pending(&wrist);
+        assert!(stage.free(&ws, 0.0));
+        // Only the pronation left to plan: it cannot undo a flexed wrist's tilt here.
+        stage.set_pending(&[dof("forearm_l_pronation")]);
+        let partial = hold.least_tilt(fig, &ws.data, &ws.cfg.q, &[dof("forearm_l_pronation")]);
+        assert_eq!(stage.free(&ws, 0.0), partial <= 0.5, "{partial}");
     }
 }

@@ -95,7 +95,7 @@ pub fn plan_planar(
     let test = |ws: &mut Workspace, p: &[f64], margin: f64| {
         set_point(pb, p, &mut ws.cfg);
         ws.update_kinematics(pb.figure);
-        stage.free(&ws.data, margin)
+        stage.free(ws, margin)
     };
     let mut ws = Workspace::new(pb.figure, start);
     let margin = usable_margin(pb.settings.clearance_m, |m| {

@@ -91,6 +91,11 @@ pub(super) fn group_stage<'a>(
         .collect();
     let later = &branch.groups[gi + 1..];
     let mut stage = Stage::new(fig, problem.world(), group.moved_links.clone(), known, true);
+    let pending: Vec<_> = later
+        .iter()
+        .flat_map(|g| grouping.group(*g).dofs.iter().copied())
+        .collect();
+    stage.set_pending(&pending);
     if how.weight > 0.0 {
         stage.lookahead = all_links
             .filter(|l| grouping.link_owner[l.index()].is_some_and(|o| later.contains(&o)))

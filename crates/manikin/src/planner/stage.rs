@@ -20,6 +20,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use super::settings::StrengthWeights;
 use crate::collision::{CollisionWorld, Held};
 use crate::cspace::{Config, VALIDATION_STEP};
+use crate::geometry::Transform;
 use crate::ids::{DofId, LinkId};
 use crate::kinematics::KinematicsData;
 use crate::model::Figure;
@@ -39,6 +40,13 @@ pub struct Stage<'a> {
     checked: Vec<LinkId>,
     /// The held objects whose holder is moved or known: `(held, moved with this stage)`.
     held: Vec<(Held, bool)>,
+    /// Per entry of `held`: its levelling DOFs not planned yet ([`Stage::set_pending`]); while
+    /// there are some, its upright tolerance is checked against the least tilt they can reach.
+    pending: Vec<Vec<DofId>>,
+    /// Held objects kept upright whose holder this stage moves without owning it (it is a later
+    /// group's link), with their levelling DOFs not planned yet: a cell is free only where those
+    /// can still bring the object within its tolerance.
+    upright_ahead: Vec<(Held, Vec<DofId>)>,
     /// Whether moved links are checked against each other and the known links.
     pub self_collision: bool,
     /// Links of later groups of the same branch (checked against the scene for the look-ahead
@@ -233,12 +241,13 @@ impl<'a> Stage<'a> {
         self_collision: bool,
     ) -> Stage<'a> {
         let checked: Vec<LinkId> = moved.iter().chain(&known).copied().collect();
-        let held = world
+        let held: Vec<(Held, bool)> = world
             .held()
             .iter()
             .filter(|h| checked.contains(&h.link))
             .map(|h| (h.clone(), moved.contains(&h.link)))
             .collect();
+        let pending = vec![Vec::new(); held.len()];
         Stage {
             figure,
             world,
@@ -246,6 +255,8 @@ impl<'a> Stage<'a> {
             known,
             checked,
             held,
+            pending,
+            upright_ahead: Vec::new(),
             self_collision,
             lookahead: Vec::new(),
             lookahead_weight: 0.0,
@@ -257,6 +268,46 @@ impl<'a> Stage<'a> {
 }
 
 impl Stage<'_> {
+    /// Says which DOFs are planned after this stage: a held object whose levelling DOFs
+    /// ([`Held::levelling_dofs`]) are among them is held to its upright tolerance by the least
+    /// tilt they can still reach, not by its tilt in the projected posture; and one whose holder
+    /// this stage moves before the holder's own group is held to it so too (an arm's shoulder
+    /// must not tip a load past what the wrist can level).
+    pub fn set_pending(&mut self, later: &[DofId]) {
+        self.pending = self
+            .held
+            .iter()
+            .map(|(h, _)| {
+                h.levelling_dofs(self.figure)
+                    .into_iter()
+                    .filter(|d| later.contains(d))
+                    .collect()
+            })
+            .collect();
+        let fig = self.figure;
+        let moves = |l: LinkId| {
+            self.moved.iter().any(|m| {
+                fig.link(*m)
+                    .joint
+                    .is_some_and(|j| fig.joint(j).dofs.iter().any(|d| fig.dof_moves_link(*d, l)))
+            })
+        };
+        self.upright_ahead = self
+            .world
+            .held()
+            .iter()
+            .filter(|h| h.upright.is_some() && !self.checked.contains(&h.link) && moves(h.link))
+            .map(|h| {
+                let free = h
+                    .levelling_dofs(fig)
+                    .into_iter()
+                    .filter(|d| later.contains(d))
+                    .collect();
+                (h.clone(), free)
+            })
+            .collect();
+    }
+
     /// Exact collision queries issued so far.
     pub fn checks(&self) -> u64 {
         self.checks.load(Ordering::Relaxed)
@@ -302,7 +353,7 @@ impl Stage<'_> {
     /// Whether the posture in `ws` (its kinematics up to date) is free, strength included: with
     /// enforcement on, no checked DOF may be over its capacity (the rejecting DOF is counted).
     pub fn free_with_strength(&self, ws: &mut Workspace, margin: f64) -> bool {
-        if !self.free(&ws.data, margin) {
+        if !self.free(ws, margin) {
             return false;
         }
         match &self.strength {
@@ -317,15 +368,16 @@ impl Stage<'_> {
         }
     }
 
-    /// Whether the posture in `data` is free at this stage with clearance `margin`.
-    pub fn free(&self, data: &KinematicsData, margin: f64) -> bool {
+    /// Whether the posture in `ws` (its kinematics up to date) is free at this stage with
+    /// clearance `margin`.
+    pub fn free(&self, ws: &Workspace, margin: f64) -> bool {
         let mut n = 0u64;
-        let ok = self.free_counted(data, margin, &mut n);
+        let ok = self.free_counted(&ws.data, &ws.cfg.q, margin, &mut n);
         self.checks.fetch_add(n, Ordering::Relaxed);
         ok
     }
 
-    fn free_counted(&self, data: &KinematicsData, margin: f64, n: &mut u64) -> bool {
+    fn free_counted(&self, data: &KinematicsData, q: &[f64], margin: f64, n: &mut u64) -> bool {
         if self.touch_scene(&self.lookahead_strict, data, n) {
             return false;
         }
@@ -356,9 +408,30 @@ impl Stage<'_> {
                 }
             }
         }
-        for (h, moved) in &self.held {
-            if *moved && !h.upright_at(&self.world.held_pose(h, data)) {
+        for (h, pending) in &self.upright_ahead {
+            if !h.upright_at(&self.world.held_pose(h, data))
+                && h.upright
+                    .is_some_and(|(_, tol)| h.least_tilt(self.figure, data, q, pending) > tol)
+            {
                 return false;
+            }
+        }
+        for ((h, moved), pending) in self.held.iter().zip(&self.pending) {
+            if *moved && !h.upright_at(&self.world.held_pose(h, data)) {
+                // The wrist still to come can level it: then levelled it must clear the scene.
+                let reachable = h.upright.is_some_and(|(_, tol)| {
+                    if pending.is_empty() {
+                        return false;
+                    }
+                    let (tilt, rotation) = h.levelled(self.figure, data, q, pending);
+                    let at = data.world_from_link[h.link.index()].translation;
+                    let pose = Transform::from_parts(at, rotation) * h.link_from_object;
+                    *n += 1;
+                    tilt <= tol && !self.world.held_hits_scene_at(h, &pose, margin)
+                });
+                if !reachable {
+                    return false;
+                }
             }
             *n += 1;
             let hit = if *moved {

@@ -32,14 +32,7 @@ impl<'a> Leveller<'a> {
                 let axis = h
                     .upright
                     .map_or(pose.rotation.inverse() * crate::geometry::Vec3::Z, |u| u.0);
-                let mut dofs = Vec::new();
-                if let Some(j) = fig.link(h.link).joint {
-                    dofs.extend(fig.joint(j).dofs.iter().copied());
-                    let above = fig.joint(j).parent;
-                    if let Some(pj) = fig.link(above).joint {
-                        dofs.extend(fig.joint(pj).dofs.last().copied());
-                    }
-                }
+                let dofs = h.levelling_dofs(fig);
                 (i, axis, dofs)
             })
             .filter(|(_, _, d)| !d.is_empty())

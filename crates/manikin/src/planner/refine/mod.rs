@@ -234,7 +234,7 @@ impl<'a> Checker<'a> {
         let mut ws = self.ws.borrow_mut();
         ws.cfg.clone_from(c);
         ws.update_kinematics(&self.problem.figure);
-        if !self.stage.free(&ws.data, margin) {
+        if !self.stage.free(&ws, margin) {
             return false;
         }
         let Some(peak) = self.peak else {
