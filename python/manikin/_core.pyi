@@ -131,6 +131,7 @@ class Settings:
         t_steps: int | None = None,
         clearance_m: float | None = None,
         time_budget_s: float | None = None,
+        max_cells_evaluated: int | None = None,
         seed: int | None = None,
         playback_frames: int | None = None,
         refine: bool = True,

@@ -276,6 +276,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if result.status == "strength_infeasible":
         _print_error(result.message or "no strength-feasible path")
         return exitcodes.STRENGTH_INFEASIBLE
+    if result.status == "budget_exhausted":
+        _print_error(result.message or "the budget ran out")
+        return exitcodes.BUDGET
     if not result.solved:
         _print_error(result.message or "no path")
         return exitcodes.NO_PATH

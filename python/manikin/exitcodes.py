@@ -17,8 +17,7 @@ START_INVALID = 6
 GOAL_INVALID = 7
 """The goal is outside joint limits, in collision, or its link targets are out of reach."""
 NO_PATH = 8
-"""Planning found no path (the message names the group, its free fraction and the reason), or
-ran past its time budget."""
+"""Planning found no path (the message names the group, its free fraction and the reason)."""
 NOT_VERIFIED = 9
 """A motion was found but failed the final exact check (a bug: the message says where)."""
 OUTPUT_EXISTS = 10
@@ -36,6 +35,10 @@ NO_PLAYER = 13
 
 IO = 14
 """A file could not be read or written (permissions, a full disk, ...): the message names it."""
+BUDGET = 15
+"""Planning stopped on its budget before it found a path or showed there is none: a search
+evaluated ``planner.max_cells_evaluated`` cells, or the optional wall-clock limit
+``planner.time_budget_s`` ran out (the message says which, and in which group)."""
 
 TABLE = [
     (OK, "valid"),
@@ -46,11 +49,12 @@ TABLE = [
     (ASSET, "missing or broken file (task file, mesh)"),
     (START_INVALID, "start outside joint limits or in collision"),
     (GOAL_INVALID, "goal outside joint limits, in collision, or unreachable"),
-    (NO_PATH, "plan: no path found (which group, why), or time budget exceeded"),
+    (NO_PATH, "plan: no path found (which group, why)"),
     (NOT_VERIFIED, "plan: the motion failed the final exact collision check"),
     (OUTPUT_EXISTS, "plan: output directory holds other files (nothing written)"),
     (STRENGTH_INFEASIBLE, "plan: no path within the figure's strength (names the DOF and load)"),
     (NOT_A_RESULT, "view/report: not a result directory (no readable motion.json / motion.glb)"),
     (NO_PLAYER, "view: the browser player is not built (run scripts/setup)"),
     (IO, "a file could not be read or written (permissions, full disk): the message names it"),
+    (BUDGET, "plan: the budget (cells, or the optional wall-clock limit) ran out before a path was found"),
 ]

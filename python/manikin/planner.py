@@ -32,7 +32,7 @@ class PlanResult:
 
     @property
     def status(self) -> str:
-        """``"solved"``, ``"no_path"`` or ``"strength_infeasible"``."""
+        """``"solved"``, ``"no_path"``, ``"budget_exhausted"`` or ``"strength_infeasible"``."""
         return str(self._inner.status)
 
     @property

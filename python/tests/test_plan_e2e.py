@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import manikin
+from manikin import exitcodes
 from manikin.glb import Glb, sample_poses
 
 from .conftest import EXAMPLE_NAMES, EXAMPLES, run_cli
@@ -250,7 +251,7 @@ def test_plan_never_overwrites_a_directory_of_other_files(tmp_path: Path) -> Non
     assert r.code == 10 and keep.read_text() == "my work"
 
 
-def test_no_path_is_a_status_with_its_reason_and_exit_code(tmp_path: Path) -> None:
+def test_a_spent_wall_clock_limit_is_budget_exhausted_not_no_path(tmp_path: Path) -> None:
     # A time budget far too small for the planar stage: planning stops, says why, exits 8.
     r = run_cli(
         "plan",
@@ -261,11 +262,42 @@ def test_no_path_is_a_status_with_its_reason_and_exit_code(tmp_path: Path) -> No
         "--set",
         "planner.time_budget_s=0.001",
     )
-    assert r.code == 8, (r.code, r.out, r.err)
-    assert "no path for group" in r.err and "time budget" in r.err
+    assert r.code == exitcodes.BUDGET, (r.code, r.out, r.err)
+    assert "the budget ran out in group" in r.err and "planner.time_budget_s" in r.err
     motion = json.loads((tmp_path / "r" / "motion.json").read_text())
-    assert motion["status"] == "no_path" and motion["frames"] == []
-    assert motion["reason"] == "OutOfTime"
+    assert motion["status"] == "budget_exhausted" and motion["frames"] == []
+    assert motion["budget"] == "time"
+
+
+def test_a_spent_work_budget_is_its_own_status_and_the_same_on_one_and_two_threads(
+    tmp_path: Path,
+) -> None:
+    """Budgets count cells, not seconds: a search stopped by planner.max_cells_evaluated stops at
+    the same cell whatever the threads, with the same bytes, and says so (exit 15)."""
+    outs = []
+    for threads in ("1", "2"):
+        out = tmp_path / f"t{threads}"
+        r = run_cli(
+            "plan",
+            str(EXAMPLES / "two-apertures.toml"),
+            "-o",
+            str(out),
+            "--quiet",
+            "--threads",
+            threads,
+            "--set",
+            "planner.max_cells_evaluated=2000",
+        )
+        assert r.code == exitcodes.BUDGET, (r.code, r.err)
+        assert "planner.max_cells_evaluated" in r.err
+        outs.append((out / "motion.json").read_bytes())
+    assert outs[0] == outs[1]
+    motion = json.loads(outs[0])
+    assert motion["status"] == "budget_exhausted" and motion["budget"] == "cells"
+    # With the default budget the same task plans.
+    assert (
+        run_cli("plan", str(EXAMPLES / "two-apertures.toml"), "-o", str(tmp_path / "d"), "--quiet").code == 0
+    )
 
 
 def test_plan_prints_a_summary_and_where_the_output_went(tmp_path: Path) -> None:

@@ -75,8 +75,8 @@ def test_planning_again_removes_the_earlier_bvh_and_report(tmp_path: Path) -> No
     assert run_cli("report", str(d)).code == 0
     assert (d / "motion.bvh").is_file() and (d / "report" / "summary.png").is_file()
     (d / "report" / "my-notes.txt").write_text("mine")
-    r = run_cli("plan", task, "-o", str(d), "--quiet", "--set", "planner.time_budget_s=0.001")
-    assert r.code == exitcodes.NO_PATH
+    r = run_cli("plan", task, "-o", str(d), "--quiet", "--set", "planner.max_cells_evaluated=50")
+    assert r.code == exitcodes.BUDGET
     assert not (d / "motion.bvh").exists()
     assert "removed the earlier plan's motion.bvh" in r.out
     assert "removed the earlier plan's report/" in r.out

@@ -53,12 +53,13 @@ pub struct PlanResult {
 
 #[pymethods]
 impl PlanResult {
-    /// `"solved"`, `"no_path"` or `"strength_infeasible"`.
+    /// `"solved"`, `"no_path"`, `"budget_exhausted"` or `"strength_infeasible"`.
     #[getter]
     fn status(&self) -> &'static str {
         match self.inner.status {
             PlanStatus::Solved => "solved",
             PlanStatus::NoPath { .. } => "no_path",
+            PlanStatus::BudgetExhausted { .. } => "budget_exhausted",
             PlanStatus::StrengthInfeasible { .. } => "strength_infeasible",
         }
     }
@@ -77,9 +78,9 @@ impl PlanResult {
     fn message(&self) -> Option<String> {
         match &self.inner.status {
             PlanStatus::Solved => None,
-            PlanStatus::NoPath { message, .. } | PlanStatus::StrengthInfeasible { message, .. } => {
-                Some(message.clone())
-            }
+            PlanStatus::NoPath { message, .. }
+            | PlanStatus::BudgetExhausted { message, .. }
+            | PlanStatus::StrengthInfeasible { message, .. } => Some(message.clone()),
         }
     }
 
@@ -88,9 +89,9 @@ impl PlanResult {
     fn failed_group(&self) -> Option<String> {
         match &self.inner.status {
             PlanStatus::Solved => None,
-            PlanStatus::NoPath { group, .. } | PlanStatus::StrengthInfeasible { group, .. } => {
-                Some(group.clone())
-            }
+            PlanStatus::NoPath { group, .. }
+            | PlanStatus::BudgetExhausted { group, .. }
+            | PlanStatus::StrengthInfeasible { group, .. } => Some(group.clone()),
         }
     }
 

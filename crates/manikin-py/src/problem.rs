@@ -143,7 +143,7 @@ pub struct Settings {
 impl Settings {
     /// Settings: the defaults, with any of these changed.
     #[new]
-    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, seed = None, playback_frames = None, refine = true, duration_s = None, speed_scale = 1.0))]
+    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, max_cells_evaluated = None, seed = None, playback_frames = None, refine = true, duration_s = None, speed_scale = 1.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         search: &str,
@@ -151,6 +151,7 @@ impl Settings {
         t_steps: Option<usize>,
         clearance_m: Option<f64>,
         time_budget_s: Option<f64>,
+        max_cells_evaluated: Option<u64>,
         seed: Option<u64>,
         playback_frames: Option<usize>,
         refine: bool,
@@ -169,7 +170,8 @@ impl Settings {
             resolution_rad: resolution_deg.map_or(d.resolution_rad, f64::to_radians),
             t_steps: t_steps.unwrap_or(d.t_steps),
             clearance_m: clearance_m.unwrap_or(d.clearance_m),
-            time_budget_s: time_budget_s.unwrap_or(d.time_budget_s),
+            time_budget_s: time_budget_s.or(d.time_budget_s),
+            max_cells_evaluated: max_cells_evaluated.unwrap_or(d.max_cells_evaluated),
             seed: seed.unwrap_or(d.seed),
             playback_frames: playback_frames.unwrap_or(d.playback_frames),
             motion,

@@ -38,8 +38,9 @@ pub const RESOLUTION_DEG: f64 = 5.0;
 /// plan each example in 1.2 to 4 s where 48 took 1.6 to 16 s; the path is validated between
 /// nodes at a quarter of a degree in every joint anyway, so fewer t steps lose no safety.
 pub const T_STEPS: usize = 32;
-/// Default time budget of a plan (s).
-pub const TIME_BUDGET_S: f64 = 60.0;
+/// Default work budget of one group's search (cells evaluated): with 10 to 20 us a cell on one
+/// core, a minute or two; the shipped examples use at most 0.3 million in a group.
+pub const MAX_CELLS_EVALUATED: u64 = 5_000_000;
 /// Default cap on one group's grid (cells); a bigger grid is refused with both numbers.
 pub const MAX_GRID_CELLS: u64 = 50_000_000;
 /// Default number of playback frames (the fewest: more are played where the path needs them).

@@ -63,24 +63,47 @@ fn no_path(
         SearchFailure::Disconnected => {
             "its start and goal lie in disconnected parts of its free space".to_string()
         }
-        SearchFailure::OutOfTime => "the time budget ran out".to_string(),
+        SearchFailure::OutOfTime => {
+            "the wall-clock limit ran out (planner.time_budget_s)".to_string()
+        }
+        SearchFailure::OutOfWork { limit } => format!(
+            "its search evaluated {limit} cells, its work budget (planner.max_cells_evaluated)"
+        ),
         SearchFailure::TooLarge { requested, cap } => {
             format!("its grid would have {requested} cells, more than the cap of {cap} (planner.max_grid_cells)")
         }
     };
-    let message = format!(
-        "no path for group `{group}`: {why}; {:.1} % of the {} cells evaluated were free",
-        100.0 * free_fraction,
-        s.nodes_evaluated
-    );
     stats.compute_time_s = t0.elapsed().as_secs_f64();
-    PlanResult {
-        status: PlanStatus::NoPath {
+    let budget = match reason {
+        SearchFailure::OutOfTime => Some("time"),
+        SearchFailure::OutOfWork { .. } => Some("cells"),
+        _ => None,
+    };
+    let status = match budget {
+        // Not "no path": the search stopped before it could tell.
+        Some(budget) => PlanStatus::BudgetExhausted {
+            group: group.to_string(),
+            budget: budget.to_string(),
+            message: format!(
+                "the budget ran out in group `{group}` before a path was found: {why}; {:.1} % of \
+                 the {} cells evaluated were free",
+                100.0 * free_fraction,
+                s.nodes_evaluated
+            ),
+        },
+        None => PlanStatus::NoPath {
             group: group.to_string(),
             reason,
             free_fraction,
-            message,
+            message: format!(
+                "no path for group `{group}`: {why}; {:.1} % of the {} cells evaluated were free",
+                100.0 * free_fraction,
+                s.nodes_evaluated
+            ),
         },
+    };
+    PlanResult {
+        status,
         motion: None,
         chain: None,
         stats,
@@ -252,8 +275,8 @@ struct Run<'a> {
     settings: &'a Settings,
     /// The search budget of each stage.
     limits: Limits,
-    /// When the whole plan's budget ends.
-    deadline: Instant,
+    /// When the whole plan's wall-clock limit ends, if it has one.
+    deadline: Option<Instant>,
     progress: &'a Progress,
 }
 
@@ -299,7 +322,8 @@ fn branch_tries(
             Err(mut f) => {
                 f.stats.iter_mut().for_each(|x| x.attempt = attempt);
                 stats.groups.extend(std::mem::take(&mut f.stats));
-                if attempt + 1 == LOOKAHEAD_LADDER.len() || Instant::now() > run.deadline {
+                let late = run.deadline.is_some_and(|d| Instant::now() > d);
+                if attempt + 1 == LOOKAHEAD_LADDER.len() || late {
                     return Err(f);
                 }
             }
@@ -336,10 +360,14 @@ fn totals(stats: &mut PlanStats, problem: &Problem, root_moves: bool) {
 /// [`plan`], reporting each stage to `progress` as it starts and ends.
 pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     let t0 = Instant::now();
-    let deadline = t0 + Duration::from_secs_f64(settings.time_budget_s);
+    // Work budgets, the same on every machine; a wall-clock limit only when the task asks.
+    let deadline = settings
+        .time_budget_s
+        .map(|s| t0 + Duration::from_secs_f64(s));
     let limits = Limits {
-        deadline: Some(deadline),
+        deadline,
         max_nodes: settings.max_grid_cells,
+        max_evaluated: settings.max_cells_evaluated,
     };
     let (start, goal) = (&problem.start, &problem.goal);
     let grouping = &problem.grouping;
@@ -379,9 +407,13 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
             Ok(top) => top,
             Err(f) => {
                 let reason = f.failure.reason;
-                if let (Some(d), false) =
-                    (f.strength_dof, matches!(reason, SearchFailure::OutOfTime))
-                {
+                if let (Some(d), false) = (
+                    f.strength_dof,
+                    matches!(
+                        reason,
+                        SearchFailure::OutOfTime | SearchFailure::OutOfWork { .. }
+                    ),
+                ) {
                     return strength_failure(problem, &f.group, d, None, stats, t0);
                 }
                 return no_path(&f.group, reason, &f.failure.stats, stats, t0);

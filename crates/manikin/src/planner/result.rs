@@ -104,6 +104,16 @@ pub enum PlanStatus {
         /// A sentence for the user.
         message: String,
     },
+    /// The search stopped on its budget before it found a path or could show there is none.
+    BudgetExhausted {
+        /// The group whose search stopped.
+        group: String,
+        /// Which budget: `cells` (`planner.max_cells_evaluated`, work) or `time`
+        /// (`planner.time_budget_s`, wall clock).
+        budget: String,
+        /// A sentence for the user.
+        message: String,
+    },
     /// Strength enforcement left no path: the named DOF cannot hold the load.
     StrengthInfeasible {
         /// The group that found no path (or `start`, `goal`).

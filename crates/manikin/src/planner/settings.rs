@@ -80,6 +80,9 @@ impl StrengthWeights {
     }
 }
 
+/// The largest wall-clock limit a plan may have (s): a week.
+pub const MAX_TIME_BUDGET_S: f64 = 7.0 * 24.0 * 3600.0;
+
 /// Planner settings.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Settings {
@@ -91,8 +94,10 @@ pub struct Settings {
     pub t_steps: usize,
     /// Clearance margin (m).
     pub clearance_m: f64,
-    /// Time budget (s).
-    pub time_budget_s: f64,
+    /// Wall-clock limit of the plan (s), only when asked for: its expiry depends on the machine.
+    pub time_budget_s: Option<f64>,
+    /// Work budget: the most cells one group's search evaluates (the same on every machine).
+    pub max_cells_evaluated: u64,
     /// Seed.
     pub seed: u64,
     /// Fewest playback frames (more are played where the path needs them).
@@ -149,7 +154,8 @@ impl Default for Settings {
             resolution_rad: d::RESOLUTION_DEG.to_radians(),
             t_steps: d::T_STEPS,
             clearance_m: d::CLEARANCE_M,
-            time_budget_s: d::TIME_BUDGET_S,
+            time_budget_s: None,
+            max_cells_evaluated: d::MAX_CELLS_EVALUATED,
             seed: d::SEED,
             playback_frames: d::PLAYBACK_FRAMES,
             max_grid_cells: d::MAX_GRID_CELLS,
@@ -192,7 +198,18 @@ impl Settings {
                 format!("{} rad is coarser than 90 deg", self.resolution_rad),
             );
         }
-        positive("time_budget_s", self.time_budget_s)?;
+        if let Some(t) = self.time_budget_s {
+            positive("time_budget_s", t)?;
+            if t > MAX_TIME_BUDGET_S {
+                return err(
+                    "time_budget_s",
+                    format!("must be at most {MAX_TIME_BUDGET_S} s (a week), or none"),
+                );
+            }
+        }
+        if self.max_cells_evaluated < 1 {
+            return err("max_cells_evaluated", "must be at least 1".into());
+        }
         positive("planar_resolution_m", self.planar_resolution_m)?;
         if !(self.clearance_m.is_finite() && self.clearance_m >= 0.0) {
             return err(

@@ -338,7 +338,27 @@ fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> 
         resolution_rad: resolution.to_radians(),
         t_steps: ctx.at_least("planner.t_steps", p.t_steps, 2)? as usize,
         clearance_m: ctx.non_negative("planner.clearance_m", p.clearance_m)?,
-        time_budget_s: ctx.positive("planner.time_budget_s", p.time_budget_s)?,
+        time_budget_s: match p.time_budget_s {
+            None => None,
+            Some(t) => {
+                let t = ctx.positive("planner.time_budget_s", t)?;
+                if t > crate::planner::settings::MAX_TIME_BUDGET_S {
+                    return Err(ctx.invalid(
+                        "planner.time_budget_s",
+                        format!(
+                            "{t} s is more than the largest wall-clock limit, {} s (leave it out for none)",
+                            crate::planner::settings::MAX_TIME_BUDGET_S
+                        ),
+                    ));
+                }
+                Some(t)
+            }
+        },
+        max_cells_evaluated: ctx.at_least(
+            "planner.max_cells_evaluated",
+            p.max_cells_evaluated,
+            1,
+        )? as u64,
         seed: ctx.at_least("planner.seed", p.seed, 0)? as u64,
         playback_frames: ctx.at_least("planner.playback_frames", p.playback_frames, 2)? as usize,
         max_grid_cells: ctx.at_least("planner.max_grid_cells", p.max_grid_cells, 1)? as u64,

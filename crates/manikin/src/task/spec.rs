@@ -401,8 +401,10 @@ pub struct PlannerSpec {
     pub t_steps: i64,
     /// Clearance margin (m).
     pub clearance_m: f64,
-    /// Time budget (s).
-    pub time_budget_s: f64,
+    /// Wall-clock limit (s); none by default: budgets count work.
+    pub time_budget_s: Option<f64>,
+    /// Work budget: cells one group's search evaluates at most.
+    pub max_cells_evaluated: i64,
     /// Seed.
     pub seed: i64,
     /// Frames of the played-back motion.
@@ -421,7 +423,8 @@ impl Default for PlannerSpec {
             resolution_deg: d::RESOLUTION_DEG,
             t_steps: d::T_STEPS as i64,
             clearance_m: d::CLEARANCE_M,
-            time_budget_s: d::TIME_BUDGET_S,
+            time_budget_s: None,
+            max_cells_evaluated: d::MAX_CELLS_EVALUATED as i64,
             seed: d::SEED as i64,
             playback_frames: d::PLAYBACK_FRAMES as i64,
             max_grid_cells: d::MAX_GRID_CELLS as i64,

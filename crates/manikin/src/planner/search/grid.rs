@@ -28,7 +28,7 @@ pub(super) fn astar<W: Send>(
     });
     let mut closed = std::collections::HashSet::new();
     while let Some(Open { g: gc, id, .. }) = heap.pop() {
-        if lat.out_of_time {
+        if lat.stopped() {
             return None;
         }
         let idx = id as u64;

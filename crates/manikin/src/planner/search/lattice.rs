@@ -28,6 +28,8 @@ pub(super) struct Lattice<'a, W> {
     limits: Limits,
     /// Set once the deadline has passed.
     pub(super) out_of_time: bool,
+    /// Set once the work budget (cells evaluated) is spent.
+    pub(super) out_of_work: bool,
 }
 
 impl<'a, W: Send> Lattice<'a, W> {
@@ -59,6 +61,7 @@ impl<'a, W: Send> Lattice<'a, W> {
             },
             limits,
             out_of_time: false,
+            out_of_work: false,
         }
     }
 }
@@ -95,6 +98,9 @@ impl<W: Send> Lattice<'_, W> {
         let f = (self.free)(&mut self.ws, &self.point);
         self.stats.nodes_evaluated += 1;
         self.stats.nodes_free += f as u64;
+        if self.stats.nodes_evaluated >= self.limits.max_evaluated {
+            self.out_of_work = true;
+        }
         if self.stats.nodes_evaluated % 512 == 0 {
             if let Some(d) = self.limits.deadline {
                 if Instant::now() > d {
@@ -147,11 +153,19 @@ impl<W: Send> Lattice<'_, W> {
             self.stats.nodes_evaluated += 1;
             self.stats.nodes_free += f as u64;
         }
+        if self.stats.nodes_evaluated >= self.limits.max_evaluated {
+            self.out_of_work = true;
+        }
         if let Some(d) = self.limits.deadline {
             if Instant::now() > d {
                 self.out_of_time = true;
             }
         }
+    }
+
+    /// Whether the search must stop: its work budget is spent or its deadline passed.
+    pub(super) fn stopped(&self) -> bool {
+        self.out_of_time || self.out_of_work
     }
 
     /// Marks a node blocked (after a failed validation between nodes).

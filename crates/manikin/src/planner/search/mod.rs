@@ -177,8 +177,14 @@ pub enum SearchFailure {
     GoalBlocked,
     /// The free space reached from the start does not contain the goal.
     Disconnected,
-    /// The time budget ran out.
+    /// The wall-clock limit (`planner.time_budget_s`) ran out.
     OutOfTime,
+    /// The search evaluated as many cells as its work budget allows
+    /// (`planner.max_cells_evaluated`).
+    OutOfWork {
+        /// The budget (cells).
+        limit: u64,
+    },
     /// The lattice has more nodes than allowed.
     TooLarge {
         /// Nodes asked for.
@@ -195,6 +201,8 @@ pub struct Limits {
     pub deadline: Option<Instant>,
     /// Refuse lattices larger than this.
     pub max_nodes: u64,
+    /// Stop once this many cells are evaluated (the work budget: the same on every machine).
+    pub max_evaluated: u64,
 }
 
 impl Limits {
@@ -202,6 +210,7 @@ impl Limits {
     pub const NONE: Limits = Limits {
         deadline: None,
         max_nodes: u64::MAX,
+        max_evaluated: u64::MAX,
     };
 }
 
@@ -284,6 +293,10 @@ pub fn search<W: Send>(
         };
         if lat.out_of_time {
             return (Err(SearchFailure::OutOfTime), lat.stats);
+        }
+        if lat.out_of_work {
+            let limit = limits.max_evaluated;
+            return (Err(SearchFailure::OutOfWork { limit }), lat.stats);
         }
         let Some(path) = found else {
             return (Err(SearchFailure::Disconnected), lat.stats);
@@ -504,6 +517,7 @@ mod tests {
         let limits = Limits {
             deadline: None,
             max_nodes: 1000,
+            max_evaluated: u64::MAX,
         };
         let (r, _) = search(
             &axes,
@@ -523,5 +537,46 @@ mod tests {
                 cap: 1000
             })
         );
+    }
+
+    /// A work budget stops both searches at a count of cells, not a time: the same failure and
+    /// the same statistics every run; with room enough the same search finds its path.
+    #[test]
+    fn a_spent_work_budget_stops_the_search_at_the_same_cell() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.01, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.01, 1.0),
+        ];
+        // A wall across the middle with a gap at the top: the way round costs many cells.
+        let free = |p: &[f64]| !(p[0] > 0.45 && p[0] < 0.55 && p[1] < 0.9);
+        for mode in [SearchMode::Grid, SearchMode::Regions] {
+            let run = |max_evaluated: u64| {
+                let limits = Limits {
+                    deadline: None,
+                    max_nodes: u64::MAX,
+                    max_evaluated,
+                };
+                search(
+                    &axes,
+                    &[0.1, 0.1],
+                    &[0.9, 0.1],
+                    mode,
+                    &|_: &mut (), p| free(p),
+                    &|| (),
+                    &mut |_| 0.0,
+                    &mut |_| None,
+                    limits,
+                )
+            };
+            let (a, sa) = run(300);
+            let (b, sb) = run(300);
+            assert_eq!(a, Err(SearchFailure::OutOfWork { limit: 300 }), "{mode:?}");
+            assert_eq!(a, b);
+            assert_eq!(sa.nodes_evaluated, sb.nodes_evaluated);
+            assert!(sa.nodes_evaluated >= 300, "{}", sa.nodes_evaluated);
+            let (c, sc) = run(u64::MAX);
+            assert!(c.is_ok(), "{mode:?}: {c:?}");
+            assert!(sc.nodes_evaluated > 300);
+        }
     }
 }

@@ -153,7 +153,7 @@ pub(super) fn astar<W: Send>(
     });
     let mut closed: HashMap<usize, ()> = HashMap::new();
     while let Some(Open { g: gc, id, .. }) = heap.pop() {
-        if lat.out_of_time {
+        if lat.stopped() {
             return None;
         }
         if closed.contains_key(&id) {
