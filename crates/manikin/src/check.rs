@@ -279,12 +279,28 @@ fn end_report(
     let ik = ik.map(|g| {
         let r = &g.result;
         if !r.converged {
-            problems.push(format!(
-                "{what}: the link targets are out of reach: the closest posture found is {:.3} m (and {:.1} deg) away after {} attempts",
+            // "Out of reach" only where it is shown: a target beyond its chain's longest reach
+            // from the root; otherwise the solver did not find a posture, and says so.
+            let root = data.world_from_link[0].translation;
+            let beyond = g.targets.iter().find_map(|t| {
+                let reach = crate::kinematics::chain_reach(fig, t.link, t.point_local);
+                let d = (t.position - root).length();
+                (d > reach).then(|| (fig.link(t.link).name.clone(), d, reach))
+            });
+            let closest = format!(
+                "the closest posture found is {:.3} m (and {:.1} deg) away after {} attempts",
                 r.position_error_m,
                 r.orientation_error_rad.to_degrees(),
                 r.attempts
-            ));
+            );
+            problems.push(match beyond {
+                Some((link, d, reach)) => format!(
+                    "{what}: the link targets are out of reach: `{link}`'s target is {d:.3} m from the root, and its chain reaches {reach:.3} m at most; {closest}"
+                ),
+                None => format!(
+                    "{what}: no posture found that reaches the link targets (they are within the chains' reach, but the solver did not converge): {closest}"
+                ),
+            });
         } else if !r.accepted {
             problems.push(format!(
                 "{what}: the targets are reachable, but every posture found that reaches them is in collision"

@@ -207,3 +207,35 @@ fn comfortable_ik_keeps_joints_away_from_their_limits() {
         "{better} better of {compared}"
     );
 }
+
+/// `chain_reach` bounds how far every link's tip gets from the root in any posture, and is
+/// nearly reached by some: no posture puts a hand beyond it, so a target beyond it is shown out
+/// of reach.
+#[test]
+fn no_posture_reaches_past_the_chain_reach() {
+    use manikin::kinematics::chain_reach;
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let root = fig.standing_root(0.0, 0.0, 0.0).transform();
+    let mut data = KinematicsData::new(&fig);
+    let hand = fig.link_by_name("hand_l").expect("hand");
+    let reach = chain_reach(&fig, hand, fig.link(hand).tip_m);
+    let mut farthest = 0.0f64;
+    for _ in 0..2000 {
+        let q = random_q(&fig, &mut rng);
+        forward_kinematics(&fig, &root, &q, &mut data);
+        for (li, link) in fig.links().iter().enumerate() {
+            let l = manikin::ids::LinkId::from_index(li);
+            let d = (data.world_point(l, link.tip_m) - root.translation).length();
+            assert!(
+                d <= chain_reach(&fig, l, link.tip_m) + 1e-9,
+                "{}",
+                link.name
+            );
+        }
+        let d = (data.world_point(hand, fig.link(hand).tip_m) - root.translation).length();
+        farthest = farthest.max(d);
+    }
+    // Random postures come within a fifth of it; the bound is not loose by a body length.
+    assert!(farthest > 0.8 * reach, "{farthest} of {reach}");
+}

@@ -217,3 +217,37 @@ fn projection_is_chosen_per_joint_and_bad_kinds_are_refused() {
     let e = manikin::task::Task::load(&p, &set(r#"{ elbow_x = "linear" }"#)).expect_err("refused");
     assert!(e.to_string().contains("not a joint"), "{e}");
 }
+
+/// "Out of reach" is said only where it is shown (a target beyond its chain's longest reach);
+/// a target within reach whose posture the solver does not find is "no posture found".
+#[test]
+fn out_of_reach_is_said_only_when_it_is_shown() {
+    let with_target = |pos: &str, ori: &str| {
+        MINIMAL.replace(
+            "[goal]\nangles_deg = { shoulder_l_flexion = 45.0 }",
+            &format!("[goal]\n[[goal.targets]]\nlink = \"hand_l\"\nposition_m = {pos}\n{ori}"),
+        )
+    };
+    let far = load(&with_target("[3.0, 0.2, 1.2]", "")).expect("loads");
+    let r = check(&far);
+    let said = r.goal.problems.join("; ");
+    assert!(!r.goal.valid && said.contains("out of reach"), "{said}");
+    assert!(said.contains("its chain reaches"), "{said}");
+    // Within reach, but pointing the hand back at the figure from in front of it, against the
+    // wrist's and forearm's ranges.
+    let twisted = load(&with_target(
+        "[0.30, 0.20, 1.0]",
+        "orientation_deg = [180.0, 90.0, 0.0]",
+    ))
+    .expect("loads");
+    let r = check(&twisted);
+    let said = r.goal.problems.join("; ");
+    assert!(
+        !r.goal.valid,
+        "the solver found a posture: pick another target"
+    );
+    assert!(
+        said.contains("no posture found") && !said.contains("out of reach"),
+        "{said}"
+    );
+}

@@ -87,6 +87,21 @@ pub fn rotation_jacobian(figure: &Figure, data: &KinematicsData, link: LinkId, o
     }
 }
 
+/// How far a point of `link` (`point_local`, in its frame) can be from the root link's origin
+/// at most, whatever the joint angles: the sum of the joint offsets along the chain from the root
+/// and the point's distance from its link's origin (m). A target farther than this from the
+/// root is shown out of reach.
+pub fn chain_reach(figure: &Figure, link: LinkId, point_local: Vec3) -> f64 {
+    let mut reach = point_local.length();
+    let mut l = link;
+    while let Some(j) = figure.link(l).joint {
+        let joint = figure.joint(j);
+        reach += joint.origin_m.length();
+        l = joint.parent;
+    }
+    reach
+}
+
 /// The DOFs that move any of `links`, in DOF order, each once.
 pub fn dofs_moving(figure: &Figure, links: &[LinkId]) -> Vec<DofId> {
     let mut v: Vec<DofId> = links
