@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from manikin import _core, exitcodes
@@ -45,6 +46,13 @@ class _UsageError(Exception):
     pass
 
 
+def _t(x: object) -> str:
+    """User text (names, paths, messages) as text for the console: control characters (terminal
+    escapes) shown as ``\\x1b``-style escapes, and rich markup escaped."""
+    text = "".join(c if c.isprintable() or c == "\n" else f"\\x{ord(c):02x}" for c in str(x))
+    return escape(text)
+
+
 def _fmt_deg(x: float) -> str:
     return f"{x:.1f}"
 
@@ -52,9 +60,9 @@ def _fmt_deg(x: float) -> str:
 def _print_check(console: Console, report: CheckReport) -> None:
     d = report.data
     fig = d["figure"]
-    console.print(f"[bold]{d['task']}[/bold]  ({d['file']})")
+    console.print(f"[bold]{_t(d['task'])}[/bold]  ({_t(d['file'])})")
     if d["description"]:
-        console.print(f"  {d['description']}")
+        console.print(f"  {_t(d['description'])}")
     console.print(
         f"figure: {fig['model']}, {fig['links']} links, {fig['dofs']} DOFs "
         f"(+3 planar root), stature {fig['stature_m']:.3f} m, mass {fig['mass_kg']:.1f} kg, {fig['sex']}"
@@ -66,25 +74,26 @@ def _print_check(console: Console, report: CheckReport) -> None:
         scene.add_row("floor", "plane", f"z = {d['floor_m']:.3f}", "", "")
     for o in d["objects"]:
         pos = ", ".join(f"{x:.3f}" for x in o["position_m"])
-        scene.add_row(o["name"], o["shape"], pos, "yes" if o["holdable"] else "", f"{o['mass_kg']:.2f}")
+        holdable = "yes" if o["holdable"] else ""
+        scene.add_row(_t(o["name"]), _t(o["shape"]), pos, holdable, f"{o['mass_kg']:.2f}")
     console.print(scene)
     if d["holds"]:
-        console.print("holds: " + ", ".join(f"{o} in {link}" for o, link in d["holds"]))
+        console.print("holds: " + ", ".join(f"{_t(o)} in {_t(link)}" for o, link in d["holds"]))
     groups = Table(title="branches and Cspace groups", show_edge=False, header_style="bold")
     for col in ("branch", "planned", "group", "DOFs", "moves"):
         groups.add_column(col)
     for b in d["branches"]:
         for i, g in enumerate(b["groups"]):
             groups.add_row(
-                b["name"] if i == 0 else "",
+                _t(b["name"]) if i == 0 else "",
                 ("yes" if b["planned"] else "rides") if i == 0 else "",
-                g["name"],
-                f"{len(g['dofs'])}: " + ", ".join(g["dofs"]),
-                ", ".join(g["moved_links"]),
+                _t(g["name"]),
+                f"{len(g['dofs'])}: " + _t(", ".join(g["dofs"])),
+                _t(", ".join(g["moved_links"])),
             )
     console.print(groups)
     console.print(
-        f"planning order: {' -> '.join(d['order']) or '(nothing moves)'}; "
+        f"planning order: {_t(' -> '.join(d['order'])) or '(nothing moves)'}; "
         f"{d['planned_dofs']} DOFs in planned branches, {d['moving_dofs']} change from start to goal"
     )
     for which in ("start", "goal"):
@@ -92,7 +101,7 @@ def _print_check(console: Console, report: CheckReport) -> None:
         mark = "[green]valid[/green]" if e["valid"] else "[red]INVALID[/red]"
         near = e["nearest"]
         clearance = (
-            f"min clearance {e['min_clearance_m'] * 1000:.1f} mm ({near['a']} to {near['b']})"
+            f"min clearance {e['min_clearance_m'] * 1000:.1f} mm ({_t(near['a'])} to {_t(near['b'])})"
             if near
             else "nothing nearby"
         )
@@ -100,12 +109,12 @@ def _print_check(console: Console, report: CheckReport) -> None:
         if e["ik"]:
             ik = e["ik"]
             console.print(
-                f"  inverse kinematics for {', '.join(ik['links'])}: residual "
+                f"  inverse kinematics for {_t(', '.join(ik['links']))}: residual "
                 f"{ik['position_error_m'] * 1000:.2f} mm, {ik['attempts']} attempts, "
                 f"{'collision-free' if ik['collision_free'] else 'no collision-free posture'}"
             )
         for p in e["problems"]:
-            console.print(f"  [red]-[/red] {p}")
+            console.print(f"  [red]-[/red] {_t(p)}")
         if e["valid"] and e["below_margin"]:
             console.print(
                 f"  [yellow]note[/yellow]: clearance is below the task's margin "
@@ -168,7 +177,7 @@ class _ProgressBars:
 
     def __call__(self, stages: list[ProgressStage]) -> None:
         for i, (name, attempt, done, failed, cells) in enumerate(stages):
-            label = name if attempt == 0 else f"{name} (try {attempt + 1})"
+            label = _t(name) if attempt == 0 else f"{_t(name)} (try {attempt + 1})"
             if i >= len(self.ids):
                 self.ids.append(self.progress.add_task(label, total=1, note="planning"))
             if done:
@@ -188,7 +197,7 @@ def _print_plan(console: Console, task: Task, result: PlanResult, out: str) -> N
     st = result.stats
     tm = result.timing
     times = {(n, a): t for n, a, t in tm["stages"]}
-    table = Table(title=f"plan of {task.name}", title_justify="left")
+    table = Table(title=f"plan of {_t(task.name)}", title_justify="left")
     for col in (
         "stage",
         "DOFs",
@@ -202,7 +211,7 @@ def _print_plan(console: Console, task: Task, result: PlanResult, out: str) -> N
         table.add_column(col, justify="left" if col == "stage" else "right")
     stages = ([st["planar"]] if st.get("planar") else []) + list(st["groups"])
     for g in stages:
-        name = g["name"] + (f" (try {g['attempt'] + 1})" if g["attempt"] else "")
+        name = _t(g["name"]) + (f" (try {g['attempt'] + 1})" if g["attempt"] else "")
         if g.get("failed"):
             name += " [red]no path[/red]"
         table.add_row(
@@ -235,7 +244,7 @@ def _print_plan(console: Console, task: Task, result: PlanResult, out: str) -> N
             colour = "red" if peak[0] > 1.0 else "green"
             console.print(
                 f"strength: peak utilization [{colour}]{100 * peak[0]:.0f} %[/{colour}] "
-                f"({peak[2]}, frame {peak[1]}); "
+                f"({_t(peak[2])}, frame {peak[1]}); "
                 + (
                     f"[red]{len(over)} frames over capacity[/red] (first {over[0]}, last {over[-1]})"
                     if over
@@ -270,9 +279,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     written = result.save(args.output)
     if not args.quiet:
         _print_plan(console, task, result, args.output)
-    console.print(f"wrote {', '.join(str(p) for p in written)}")
+    console.print(f"wrote {_t(', '.join(str(p) for p in written))}")
     for why in result.skipped_outputs:
-        console.print(f"[yellow]note[/yellow]: {why}")
+        console.print(f"[yellow]note[/yellow]: {_t(why)}")
     if result.status == "strength_infeasible":
         _print_error(result.message or "no strength-feasible path")
         return exitcodes.STRENGTH_INFEASIBLE
@@ -322,13 +331,13 @@ def _cmd_view(args: argparse.Namespace) -> int:
             if not out.parent.is_dir():
                 raise _ExitError(f"the folder `{out.parent}` does not exist", exitcodes.USAGE)
             size = view.export_html(result, out)
-            console.print(f"wrote {out} ({size / 1e6:.1f} MB): open it in a browser, no server needed")
+            console.print(f"wrote {_t(out)} ({size / 1e6:.1f} MB): open it in a browser, no server needed")
             return exitcodes.OK
         if not 0 <= args.port <= 65535:
             raise _UsageError("--port must be 0 (a free port) to 65535")
 
         def ready(url: str) -> None:
-            console.print(f"playing {result.path} at {url}  (Ctrl-C stops)")
+            console.print(f"playing {_t(result.path)} at {url}  (Ctrl-C stops)")
             sys.stdout.flush()
 
         try:
@@ -363,7 +372,7 @@ def _cmd_report(args: argparse.Namespace) -> int:
                 exitcodes.OUTPUT_EXISTS,
             )
     written = report.write_report(result, out)
-    Console(highlight=False).print(f"wrote {', '.join(str(p) for p in written)}")
+    Console(highlight=False).print(f"wrote {_t(', '.join(str(p) for p in written))}")
     return exitcodes.OK
 
 
@@ -380,7 +389,7 @@ def _error_code(e: BaseException) -> int:
 
 
 def _print_error(msg: str) -> None:
-    Console(stderr=True, highlight=False).print(f"[red]error[/red]: {msg}", markup=True)
+    Console(stderr=True, highlight=False).print(f"[red]error[/red]: {_t(msg)}", markup=True)
 
 
 def build_parser() -> argparse.ArgumentParser:

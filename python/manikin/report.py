@@ -9,6 +9,7 @@ Entry point: :func:`write_report`. Every image has a fixed size in pixels (:data
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 from typing import Any
 
@@ -289,8 +290,12 @@ def _summary(motion: dict[str, Any], c: np.ndarray, t: np.ndarray, png: Path, md
     y = 0.93
     for label, text in rows[:48]:
         fig.text(0.06, y, label, fontsize=8.5, weight="bold", va="top", family="monospace")
-        fig.text(0.27, y, text, fontsize=8.5, va="top", wrap=True)
-        y -= 0.034 if len(text) > 95 else 0.02
+        # Wrapped here, not by matplotlib: its wrapping measures lines as TeX whatever
+        # text.parse_math says, and task text is not TeX.
+        lines = textwrap.wrap(text, 95) or [""]
+        lines = lines[:3]
+        fig.text(0.27, y, "\n".join(lines), fontsize=8.5, va="top")
+        y -= 0.02 + 0.014 * (len(lines) - 1)
         if y < 0.3:
             break
     ax = fig.add_axes((0.1, 0.05, 0.85, 0.2))
@@ -402,6 +407,8 @@ def _renders(result: ResultDir, paths: list[Path]) -> None:
         _save(fig, path)
 
 
+# Names and descriptions from the task are text: a `$` in them is not TeX.
+@matplotlib.rc_context({"text.parse_math": False})
 def write_report(result: ResultDir, out: Path | None = None) -> list[Path]:
     """Writes the report of ``result`` into ``out`` (default: the result's ``report/`` folder,
     which ``manikin plan`` counts as its own); returns the files written."""

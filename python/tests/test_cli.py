@@ -152,3 +152,22 @@ def test_help_documents_every_exit_code() -> None:
     r = run_cli("--help")
     for code, _ in exitcodes.TABLE:
         assert f"  {code:>2}  " in r.out
+
+
+def test_user_text_is_printed_as_text_not_markup_tex_or_terminal_escapes(tmp_path: Path) -> None:
+    """A task name holding rich markup, TeX and a terminal escape, and an output folder whose name
+    holds markup: check, plan and report run, print the name as it is (the escape shown as
+    ``\\x1b``), and send no escape to the terminal."""
+    name = "a$^$b [/bold] [red]x\x1b[31m"
+    shown = "a$^$b [/bold] [red]x\\x1b[31m"
+    task = str(EXAMPLES / "two-apertures.toml")
+    r = run_cli("check", task, "--set", f"task.name={name}")
+    assert r.code == exitcodes.OK, (r.code, r.err)
+    assert shown in r.out and "\x1b" not in r.out
+    out = tmp_path / "out[/x]"
+    r = run_cli("plan", task, "-o", str(out), "--set", f"task.name={name}")
+    assert r.code == exitcodes.OK, (r.code, r.err)
+    assert shown in r.out and "\x1b" not in r.out + r.err
+    r = run_cli("report", str(out))
+    assert r.code == exitcodes.OK, (r.code, r.err)
+    assert (out / "report" / "summary.png").is_file()
