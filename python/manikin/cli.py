@@ -263,11 +263,16 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         which = "start" if not report.start_valid else "goal"
         _print_error(f"the task's {which} is not valid (see above); nothing was planned")
         return exitcodes.START_INVALID if not report.start_valid else exitcodes.GOAL_INVALID
+    if not args.output.strip():
+        raise _UsageError("-o is empty; name the directory to write the result into")
     try:
         check_output_dir(args.output)
     except _core.OutputDirError as e:
         _print_error(f"{e}; nothing was planned or written")
         return exitcodes.OUTPUT_EXISTS
+    except OSError as e:
+        _print_error(f"{e}; nothing was planned or written")
+        return exitcodes.IO
     if args.threads < 0:
         raise _UsageError("--threads must be 0 (one per core) or more")
     if args.quiet:
@@ -437,7 +442,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override a task key, dotted (planner.resolution_deg=3)",
     )
-    pl.add_argument("--threads", type=int, default=0, help="worker threads (0: one per core)")
+    pl.add_argument(
+        "--threads", type=int, default=0, help="worker threads (0: one per core; at most one per core)"
+    )
     pl.add_argument("--quiet", action="store_true", help="no progress bars or summary")
     pl.set_defaults(func=_cmd_plan)
     v = sub.add_parser(

@@ -251,6 +251,34 @@ def test_plan_never_overwrites_a_directory_of_other_files(tmp_path: Path) -> Non
     assert r.code == 10 and keep.read_text() == "my work"
 
 
+def test_odd_output_paths_are_refused_before_planning(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """An empty -o (an unset variable in a script) does not write into the current folder; a
+    folder under a file is refused before planning; an earlier result whose motion.json is a
+    link to a file elsewhere is not written through."""
+    task = str(EXAMPLES / "two-apertures.toml")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "motion.json").write_text("mine")
+    r = run_cli("plan", task, "-o", "", "--quiet")
+    assert r.code == exitcodes.USAGE and "-o is empty" in r.err, (r.code, r.err)
+    assert (tmp_path / "motion.json").read_text() == "mine"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["motion.json"]
+    # under a file: refused at once (the planning of this task takes seconds; not begun)
+    r = run_cli("plan", task, "-o", str(tmp_path / "motion.json" / "out"), "--quiet")
+    assert r.code == exitcodes.OUTPUT_EXISTS and "not a directory" in r.err, (r.code, r.err)
+    assert "nothing was planned" in r.err
+    # a result folder whose motion.json links to the user's file
+    out = tmp_path / "r"
+    out.mkdir()
+    elsewhere = tmp_path / "elsewhere.json"
+    elsewhere.write_text("keep me")
+    (out / "motion.json").symlink_to(elsewhere)
+    r = run_cli("plan", task, "-o", str(out), "--quiet")
+    assert r.code == exitcodes.OUTPUT_EXISTS and "symbolic link" in r.err, (r.code, r.err)
+    assert elsewhere.read_text() == "keep me"
+
+
 def test_a_spent_wall_clock_limit_is_budget_exhausted_not_no_path(tmp_path: Path) -> None:
     # A time budget far too small for the planar stage: planning stops, says why, exits 8.
     r = run_cli(

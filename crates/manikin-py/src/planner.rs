@@ -238,21 +238,26 @@ impl PlanResult {
     /// any output was left out.
     fn save(&self, dir: PathBuf) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
         let w = write_result(&self.problem, &self.settings, &self.inner, &dir).map_err(
-            |e| match e {
-                OutputError::NotOurs { .. } | OutputError::NotADirectory(_) => {
-                    OutputDirError::new_err(e.to_string())
-                }
-                other => pyo3::exceptions::PyOSError::new_err(other.to_string()),
-            },
+            output_error,
         )?;
         Ok((w.paths, w.skipped))
     }
 }
 
-/// Checks that `dir` may receive a result (absent, empty, or only manikin outputs).
+/// An output error as Python sees it: the folder refused (`OutputDirError`), or the system's
+/// error writing (`OSError`).
+fn output_error(e: OutputError) -> PyErr {
+    match e {
+        OutputError::Io { .. } => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+        other => OutputDirError::new_err(other.to_string()),
+    }
+}
+
+/// Checks that `dir` may receive a result (absent, empty, or only manikin outputs, none of them
+/// a link) and that it can be written.
 #[pyfunction]
 pub fn check_output_dir(dir: PathBuf) -> PyResult<()> {
-    manikin::format::check_output_dir(&dir).map_err(|e| OutputDirError::new_err(e.to_string()))
+    manikin::format::check_output_dir(&dir).map_err(output_error)
 }
 
 /// Plans `task` with `threads` worker threads (0: one per core), reporting to `progress`.
@@ -279,6 +284,9 @@ pub(crate) fn run(
     progress: Option<&PlanProgress>,
 ) -> PyResult<PlanResult> {
     let prog = progress.map(|p| p.inner.clone()).unwrap_or_default();
+    // No more workers than the machine has cores: more only cost (0: one per core).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = threads.min(cores);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

@@ -251,3 +251,65 @@ fn out_of_reach_is_said_only_when_it_is_shown() {
         "{said}"
     );
 }
+
+/// Huge numbers are refused where they are given, before they reach the kinematics (a target at
+/// 1e308 m gave a goal posture of NaN angles that was called valid).
+#[test]
+fn huge_numbers_are_refused_with_their_key() {
+    for (from, to, key) in [
+        (
+            "[goal]\nangles_deg = { shoulder_l_flexion = 45.0 }",
+            "[goal]\n[[goal.targets]]\nlink = \"hand_l\"\nposition_m = [1e308, 0.2, 1.2]",
+            "goal.targets[0].position_m[0]",
+        ),
+        (
+            "position_m = [1.0, 0.0, 1.0]",
+            "position_m = [1.0, 0.0, 1e200]",
+            "scene.obstacles[0].position_m[2]",
+        ),
+        (
+            "shoulder_l_flexion = 45.0",
+            "shoulder_l_flexion = 2e6",
+            "goal.angles_deg.shoulder_l_flexion",
+        ),
+    ] {
+        let text = MINIMAL.replace(from, to);
+        assert_ne!(text, MINIMAL);
+        let e = expect_err(&text, ErrorKind::Invalid, "too large");
+        assert!(e.to_string().contains(key), "{e}");
+    }
+}
+
+/// Settings beyond what the planner can do are refused by `check`, not found by a crash: a
+/// hundred million playback frames (an abort on allocation before), a wall-clock limit of 1e20 s
+/// (a panic before).
+#[test]
+fn settings_past_their_range_are_refused() {
+    for (line, key, needle) in [
+        (
+            "playback_frames = 100000000",
+            "planner.playback_frames",
+            "5000",
+        ),
+        (
+            "playback_frames = 9223372036854775807",
+            "planner.playback_frames",
+            "5000",
+        ),
+        ("time_budget_s = 1e20", "planner.time_budget_s", "too large"),
+        (
+            "time_budget_s = 900000.0",
+            "planner.time_budget_s",
+            "604800 s",
+        ),
+        (
+            "max_cells_evaluated = 0",
+            "planner.max_cells_evaluated",
+            "at least 1",
+        ),
+    ] {
+        let text = format!("{MINIMAL}\n[planner]\n{line}\n");
+        let e = expect_err(&text, ErrorKind::Invalid, needle);
+        assert!(e.to_string().contains(key), "{e}");
+    }
+}

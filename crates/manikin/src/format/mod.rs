@@ -57,6 +57,12 @@ pub enum OutputError {
     /// The path exists and is not a directory.
     #[error("`{0}` exists and is not a directory")]
     NotADirectory(PathBuf),
+    /// The output path is empty.
+    #[error("the output path is empty; name a directory (an unset variable in a script?)")]
+    Empty,
+    /// An output of an earlier plan is a symbolic link: writing would follow it out of the folder.
+    #[error("`{0}` is a symbolic link; manikin does not write through links (remove it, or choose another directory)")]
+    Link(PathBuf),
     /// Writing failed.
     #[error("cannot write `{path}`: {source}")]
     Io {
@@ -69,8 +75,11 @@ pub enum OutputError {
 
 /// Whether `dir` may receive a result: absent, empty, or holding only manikin outputs.
 pub fn check_output_dir(dir: &Path) -> Result<(), OutputError> {
+    if dir.as_os_str().to_string_lossy().trim().is_empty() {
+        return Err(OutputError::Empty);
+    }
     if !dir.exists() {
-        return Ok(());
+        return writable(dir);
     }
     if !dir.is_dir() {
         return Err(OutputError::NotADirectory(dir.to_path_buf()));
@@ -87,13 +96,49 @@ pub fn check_output_dir(dir: &Path) -> Result<(), OutputError> {
         .collect();
     foreign.sort();
     if foreign.is_empty() {
-        Ok(())
+        for name in OUTPUT_FILES {
+            let p = dir.join(name);
+            if p.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
+                return Err(OutputError::Link(p));
+            }
+        }
+        writable(dir)
     } else {
         let more = if foreign.len() > 3 { ", ..." } else { "" };
         Err(OutputError::NotOurs {
             dir: dir.to_path_buf(),
             found: format!("{}{more}", foreign[..foreign.len().min(3)].join(", ")),
         })
+    }
+}
+
+/// Whether a file can be made in `dir`, or (when it does not exist yet) in the nearest folder
+/// above it that exists: found before planning, not after.
+fn writable(dir: &Path) -> Result<(), OutputError> {
+    let mut at = dir.to_path_buf();
+    while !at.exists() {
+        match at.parent() {
+            Some(p) if !p.as_os_str().is_empty() => at = p.to_path_buf(),
+            _ => {
+                at = PathBuf::from(".");
+                break;
+            }
+        }
+    }
+    if !at.is_dir() {
+        return Err(OutputError::NotADirectory(at));
+    }
+    let probe = at.join(format!(".manikin-write-test-{}", std::process::id()));
+    let made = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe);
+    match made {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(source) => Err(OutputError::Io { path: at, source }),
     }
 }
 

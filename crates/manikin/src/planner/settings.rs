@@ -220,6 +220,16 @@ impl Settings {
         if self.t_steps < 2 {
             return err("t_steps", format!("{} must be at least 2", self.t_steps));
         }
+        if self.playback_frames > super::playback::MAX_FRAMES {
+            return err(
+                "playback_frames",
+                format!(
+                    "{} is more than the most frames a motion has, {}",
+                    self.playback_frames,
+                    super::playback::MAX_FRAMES
+                ),
+            );
+        }
         if self.playback_frames < 2 {
             return err(
                 "playback_frames",

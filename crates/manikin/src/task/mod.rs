@@ -360,7 +360,17 @@ fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> 
             1,
         )? as u64,
         seed: ctx.at_least("planner.seed", p.seed, 0)? as u64,
-        playback_frames: ctx.at_least("planner.playback_frames", p.playback_frames, 2)? as usize,
+        playback_frames: {
+            let n = ctx.at_least("planner.playback_frames", p.playback_frames, 2)?;
+            let most = crate::planner::playback::MAX_FRAMES as i64;
+            if n > most {
+                return Err(ctx.invalid(
+                    "planner.playback_frames",
+                    format!("{n} is more than the most frames a motion has, {most}"),
+                ));
+            }
+            n as usize
+        },
         max_grid_cells: ctx.at_least("planner.max_grid_cells", p.max_grid_cells, 1)? as u64,
         planar_bounds_m,
         planar_resolution_m: ctx.positive("planner.planar.resolution_m", p.planar.resolution_m)?,

@@ -11,6 +11,9 @@ use crate::geometry::{pose_from_xyz_rpy, Shape};
 use crate::model::Figure;
 use crate::scene::{mesh::load_mesh, Floor, Scene, SceneObject};
 
+/// The largest magnitude of a number in a task file.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
 /// The task's text and file name, to locate keys in errors.
 pub(super) struct Ctx<'a> {
     /// The task's text (overrides applied).
@@ -28,17 +31,27 @@ impl Ctx<'_> {
             message: message.into(),
         }
     }
+    /// Where `key` is in the file, as `:line:column`.
     pub(super) fn loc(&self, key: &str) -> String {
         source::locate(self.text, key).map_or(String::new(), |(l, c)| format!(":{l}:{c}"))
     }
     pub(super) fn finite(&self, key: &str, v: f64) -> Result<f64, TaskError> {
-        if v.is_finite() {
-            Ok(v)
-        } else {
+        if !v.is_finite() {
             Err(self.invalid(
                 key,
                 format!("{v} is not a finite number; give a real value"),
             ))
+        } else if v.abs() > MAX_MAGNITUDE {
+            // Far past any figure or scene: the kinematics would lose every digit (a target at
+            // 1e308 m made NaN angles).
+            Err(self.invalid(
+                key,
+                format!(
+                    "{v} is too large: a task's numbers (m, deg, kg, s, N m) are at most {MAX_MAGNITUDE:e} in size"
+                ),
+            ))
+        } else {
+            Ok(v)
         }
     }
     pub(super) fn finite_all(&self, key: &str, v: &[f64]) -> Result<(), TaskError> {
