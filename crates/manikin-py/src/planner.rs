@@ -237,9 +237,8 @@ impl PlanResult {
     /// `dir`; refuses a directory that holds anything else. Returns the paths written and why
     /// any output was left out.
     fn save(&self, dir: PathBuf) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
-        let w = write_result(&self.problem, &self.settings, &self.inner, &dir).map_err(
-            output_error,
-        )?;
+        let w =
+            write_result(&self.problem, &self.settings, &self.inner, &dir).map_err(output_error)?;
         Ok((w.paths, w.skipped))
     }
 }

@@ -313,3 +313,48 @@ fn settings_past_their_range_are_refused() {
         assert!(e.to_string().contains(key), "{e}");
     }
 }
+
+/// An OBJ's `mtllib` is not followed: one naming `/dev/zero` (an abort on a 4 GiB allocation
+/// before) or a FIFO (a hang before) loads the mesh. The mesh itself must be a regular file.
+#[cfg(unix)]
+#[test]
+fn a_mesh_mtllib_naming_a_device_or_a_fifo_is_not_followed() {
+    let dir = std::env::temp_dir().join(format!("manikin-mtl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let fifo = dir.join("pipe.mtl");
+    let _ = std::fs::remove_file(&fifo);
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    let mut libs = vec!["/dev/zero".to_string()];
+    if made.is_ok_and(|s| s.success()) {
+        libs.push(fifo.display().to_string());
+    }
+    for lib in &libs {
+        let obj = dir.join("tri.obj");
+        std::fs::write(
+            &obj,
+            format!("mtllib {lib}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n"),
+        )
+        .expect("write");
+        let text = MINIMAL.replace(
+            r#"{ type = "box", size_m = [0.2, 0.2, 2.0] }"#,
+            &format!(
+                "{{ type = \"mesh\", file = {:?} }}",
+                obj.display().to_string()
+            ),
+        );
+        load(&text).unwrap_or_else(|e| panic!("{lib}: {e}"));
+    }
+    // A FIFO as the mesh itself is refused, not read.
+    if libs.len() == 2 {
+        let text = MINIMAL.replace(
+            r#"{ type = "box", size_m = [0.2, 0.2, 2.0] }"#,
+            &format!(
+                "{{ type = \"mesh\", file = {:?} }}",
+                fifo.display().to_string().replace(".mtl", ".obj")
+            ),
+        );
+        let _ = std::fs::rename(&fifo, dir.join("pipe.obj"));
+        expect_err(&text, ErrorKind::Asset, "not a file");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -98,7 +98,9 @@ pub fn check_output_dir(dir: &Path) -> Result<(), OutputError> {
     if foreign.is_empty() {
         for name in OUTPUT_FILES {
             let p = dir.join(name);
-            if p.symlink_metadata().is_ok_and(|m| m.file_type().is_symlink()) {
+            if p.symlink_metadata()
+                .is_ok_and(|m| m.file_type().is_symlink())
+            {
                 return Err(OutputError::Link(p));
             }
         }

@@ -1,6 +1,13 @@
-//! Triangle meshes from OBJ (via `tobj`) and STL (via `stl_io`) files.
+//! Triangle meshes from OBJ (via `tobj`) and STL (via `stl_io`) files. A mesh file is read
+//! whole, after its size is checked against [`MAX_MESH_BYTES`]; an OBJ's `mtllib` lines are not
+//! followed (materials play no part in collision; a `mtllib` naming a device or a FIFO made the
+//! reader abort or hang).
 
+use std::io::Read;
 use std::path::Path;
+
+/// The largest mesh file read (bytes): 256 MiB, some millions of triangles.
+pub const MAX_MESH_BYTES: u64 = 256 << 20;
 
 use super::SceneError;
 use crate::geometry::Shape;
@@ -27,6 +34,27 @@ pub fn load_mesh(path: &Path, scale: f64) -> Result<Shape, SceneError> {
         path: shown.clone(),
         reason,
     };
+    let missing = |reason: String| SceneError::MissingAsset {
+        path: shown.clone(),
+        reason,
+    };
+    let size = std::fs::metadata(path)
+        .map_err(|e| missing(e.to_string()))?
+        .len();
+    if size > MAX_MESH_BYTES {
+        return Err(broken(format!(
+            "it is {size} bytes, more than the {MAX_MESH_BYTES} a mesh file may have; simplify the mesh"
+        )));
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_MESH_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(|e| missing(e.to_string()))?;
+    if bytes.len() as u64 > MAX_MESH_BYTES {
+        return Err(broken(format!(
+            "it grew past {MAX_MESH_BYTES} bytes while read"
+        )));
+    }
     let (vertices, triangles) = match ext.as_str() {
         "obj" => {
             let opts = tobj::LoadOptions {
@@ -34,7 +62,10 @@ pub fn load_mesh(path: &Path, scale: f64) -> Result<Shape, SceneError> {
                 single_index: true,
                 ..Default::default()
             };
-            let (models, _) = tobj::load_obj(path, &opts).map_err(|e| broken(e.to_string()))?;
+            let mut reader = std::io::Cursor::new(&bytes);
+            let (models, _) =
+                tobj::load_obj_buf(&mut reader, &opts, |_| Err(tobj::LoadError::OpenFileFailed))
+                    .map_err(|e| broken(e.to_string()))?;
             let mut vertices = Vec::new();
             let mut triangles = Vec::new();
             for m in models {
@@ -54,11 +85,8 @@ pub fn load_mesh(path: &Path, scale: f64) -> Result<Shape, SceneError> {
             (vertices, triangles)
         }
         "stl" => {
-            let mut f = std::fs::File::open(path).map_err(|e| SceneError::MissingAsset {
-                path: shown.clone(),
-                reason: e.to_string(),
-            })?;
-            let m = stl_io::read_stl(&mut f).map_err(|e| broken(e.to_string()))?;
+            let mut reader = std::io::Cursor::new(&bytes);
+            let m = stl_io::read_stl(&mut reader).map_err(|e| broken(e.to_string()))?;
             let vertices = m
                 .vertices
                 .iter()
