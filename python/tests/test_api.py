@@ -98,6 +98,16 @@ def test_bad_arrays_are_refused() -> None:
         FIG.forward_kinematics(np.zeros(3))
     with pytest.raises(manikin.ManikinError, match="finite"):
         FIG.forward_kinematics(np.full(39, np.nan))
+    # A root or a point that is not finite, or absurdly large, is refused, not turned into NaN.
+    q = np.zeros(39)
+    for root in ((np.nan, 0.0, 0.0), (0.0, np.inf, 0.0), (0.0, 0.0, 1e300)):
+        with pytest.raises(manikin.ManikinError, match="root"):
+            FIG.forward_kinematics(q, root)
+        with pytest.raises(manikin.ManikinError, match="root"):
+            FIG.point_jacobian(q, "hand_r", (0.0, 0.0, 0.0), root)
+    with pytest.raises(manikin.ManikinError, match="point"):
+        FIG.point_jacobian(q, "hand_r", (0.0, np.nan, 0.0))
+    assert np.isfinite(FIG.forward_kinematics(q, (1.0, 2.0, 0.5))).all()
 
 
 def test_anthropometry_scales() -> None:

@@ -13,9 +13,20 @@ pub struct Figure {
     pub(crate) inner: CoreFigure,
 }
 
-pub(crate) fn root_of(fig: &CoreFigure, root: Option<(f64, f64, f64)>) -> RootPose {
+/// Whether a coordinate is one the kinematics can use: finite and at most 1e6 in size, as task
+/// files' numbers are.
+fn usable(v: f64) -> bool {
+    v.is_finite() && v.abs() <= 1e6
+}
+
+pub(crate) fn root_of(fig: &CoreFigure, root: Option<(f64, f64, f64)>) -> PyResult<RootPose> {
     let (x, y, h) = root.unwrap_or((0.0, 0.0, 0.0));
-    fig.standing_root(x, y, h)
+    if let Some(v) = [x, y, h].into_iter().find(|v| !usable(*v)) {
+        return Err(bad_argument(format!(
+            "root (x_m, y_m, heading_rad) holds {v}; every value must be finite and at most 1e6"
+        )));
+    }
+    Ok(fig.standing_root(x, y, h))
 }
 
 pub(crate) fn q_of(fig: &CoreFigure, q: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
@@ -181,7 +192,7 @@ impl Figure {
             py,
             &self.inner,
             &q_of(&self.inner, &q)?,
-            root_of(&self.inner, root),
+            root_of(&self.inner, root)?,
         )
     }
 
@@ -199,11 +210,16 @@ impl Figure {
             .inner
             .link_by_name(link)
             .ok_or_else(|| bad_argument(format!("no link is named `{link}`")))?;
+        if let Some(v) = [point.0, point.1, point.2].into_iter().find(|v| !usable(*v)) {
+            return Err(bad_argument(format!(
+                "point holds {v}; every coordinate must be finite and at most 1e6 m"
+            )));
+        }
         crate::kinematics::jacobian(
             py,
             &self.inner,
             &q_of(&self.inner, &q)?,
-            root_of(&self.inner, root),
+            root_of(&self.inner, root)?,
             l,
             point,
         )

@@ -218,11 +218,11 @@ impl Problem {
     ) -> PyResult<Self> {
         let fig = &figure.inner;
         let start = Config {
-            root: root_of(fig, start_root),
+            root: root_of(fig, start_root)?,
             q: q_of(fig, &start_q)?,
         };
         let goal = Config {
-            root: root_of(fig, goal_root.or(start_root)),
+            root: root_of(fig, goal_root.or(start_root))?,
             q: q_of(fig, &goal_q)?,
         };
         let p = CoreProblem::new(
