@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -61,13 +62,15 @@ def open_result(directory: str | Path, require_glb: bool = True) -> ResultDir:
         motion = json.loads(js.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
         raise NotAResultError(f"`{js}` cannot be read as JSON: {e}") from None
+    except RecursionError:
+        raise NotAResultError(f"`{js}` is nested too deeply to be a manikin motion file") from None
     if not isinstance(motion, dict) or motion.get("format") != "manikin.motion":
         raise NotAResultError(f"`{js}` is not a manikin motion file (its `format` is not manikin.motion)")
     if motion.get("version") != 1:
         raise NotAResultError(f"`{js}` has version {motion.get('version')!r}; this manikin reads version 1")
-    for key in ("dofs", "frames"):
-        if not isinstance(motion.get(key), list):
-            raise NotAResultError(f"`{js}` has no `{key}` list")
+    problem = _shape_problem(motion)
+    if problem:
+        raise NotAResultError(f"`{js}` is not what `manikin plan` writes: {problem}")
     if not require_glb:
         return ResultDir(d, motion)
     glb = d / "motion.glb"
@@ -75,9 +78,78 @@ def open_result(directory: str | Path, require_glb: bool = True) -> ResultDir:
         raise NotAResultError(f"`{d}` has no motion.glb; plan again with `manikin plan TASK -o {d}`")
     try:
         with glb.open("rb") as f:
-            head = f.read(4)
+            head = f.read(12)
     except OSError as e:
         raise NotAResultError(f"`{glb}` cannot be read: {e.strerror}") from None
-    if head != b"glTF":
+    if head[:4] != b"glTF":
         raise NotAResultError(f"`{glb}` is not a binary glTF file (it does not start with `glTF`)")
+    declared = int.from_bytes(head[8:12], "little") if len(head) >= 12 else -1
+    size = glb.stat().st_size
+    if declared != size:
+        raise NotAResultError(
+            f"`{glb}` is {size} bytes but its header says {declared}: it was cut short or added to; "
+            f"plan again with `manikin plan TASK -o {d}`"
+        )
     return ResultDir(d, motion)
+
+
+def _number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _numbers(x: Any, n: int, none_ok: bool = False) -> str | None:
+    """Why ``x`` is not a list of ``n`` finite numbers (``None`` entries allowed with
+    ``none_ok``), or ``None`` when it is."""
+    if not isinstance(x, list):
+        return f"is {type(x).__name__}, not a list"
+    if len(x) != n:
+        return f"has {len(x)} values, not {n}"
+    for i, v in enumerate(x):
+        if not (_number(v) or (none_ok and v is None)):
+            return f"[{i}] is {v!r}, not a finite number"
+    return None
+
+
+def _shape_problem(motion: dict[str, Any]) -> str | None:
+    """What in ``motion`` is not as ``manikin plan`` writes it (the keys ``view`` and ``report``
+    read), naming the key; ``None`` when all is well."""
+    if not isinstance(motion.get("task"), str):
+        return "`task` is missing or not a string"
+    dofs = motion.get("dofs")
+    if not isinstance(dofs, list):
+        return "`dofs` is missing or not a list"
+    for i, d in enumerate(dofs):
+        if not isinstance(d, dict) or not isinstance(d.get("name"), str):
+            return f"`dofs[{i}]` has no `name`"
+        for k in ("lower_deg", "upper_deg"):
+            if k in d and not _number(d[k]):
+                return f"`dofs[{i}].{k}` is {d[k]!r}, not a finite number"
+    frames = motion.get("frames")
+    if not isinstance(frames, list):
+        return "`frames` is missing or not a list"
+    for key in ("figure", "strength", "quality", "refinement", "verification", "statistics", "units"):
+        if key in motion and motion[key] is not None and not isinstance(motion[key], dict):
+            return f"`{key}` is {type(motion[key]).__name__}, not an object"
+    n = len(dofs)
+    last = -math.inf
+    for i, f in enumerate(frames):
+        if not isinstance(f, dict):
+            return f"`frames[{i}]` is {type(f).__name__}, not an object"
+        t = f.get("time_s")
+        if not isinstance(t, (int, float)) or not _number(t):
+            return f"`frames[{i}].time_s` is {t!r}, not a finite number"
+        if t < last:
+            return f"`frames[{i}].time_s` ({t}) is before the frame before it"
+        last = t
+        why = _numbers(f.get("q_deg"), n)
+        if why:
+            return f"`frames[{i}].q_deg` {why} (the file lists {n} DOFs)"
+        if "root" in f and (why := _numbers(f["root"], 4)):
+            return f"`frames[{i}].root` {why}"
+        for k in ("clearance_m", "obstacle_clearance_m", "floor_clearance_m"):
+            if k in f and f[k] is not None and not _number(f[k]):
+                return f"`frames[{i}].{k}` is {f[k]!r}, not a finite number"
+        for k in ("torque_nm", "utilization"):
+            if k in f and f[k] is not None and (why := _numbers(f[k], n, none_ok=True)):
+                return f"`frames[{i}].{k}` {why}"
+    return None

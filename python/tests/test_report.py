@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from manikin import exitcodes, report
@@ -109,3 +111,50 @@ def test_a_cut_glb_leaves_the_plots_and_says_why_there_is_no_render(
     skin = (np.abs(px - np.array([0xD9, 0xA2, 0x7A])) < 25).all(axis=2)
     assert skin.mean() == 0.0
     assert (tmp_path / "rep" / "joint_angles.png").stat().st_size > 1000
+
+
+TAMPERED = {
+    "frames a string": (lambda m: m.update(frames="x"), "`frames`"),
+    "a frame without q_deg": (lambda m: m["frames"][0].pop("q_deg"), "frames[0].q_deg"),
+    "q_deg too short": (lambda m: m["frames"][1].update(q_deg=[0.0, 1.0]), "frames[1].q_deg"),
+    "a string for a number": (lambda m: m["frames"][2]["q_deg"].__setitem__(3, "1"), "frames[2].q_deg"),
+    "time null": (lambda m: m["frames"][0].update(time_s=None), "frames[0].time_s"),
+    "time going back": (lambda m: m["frames"][5].update(time_s=-1.0), "frames[5].time_s"),
+    "no task": (lambda m: m.pop("task"), "`task`"),
+    "a DOF without a name": (lambda m: m["dofs"].__setitem__(0, 5), "dofs[0]"),
+    "utilization too short": (lambda m: m["frames"][2].update(utilization=[0.1]), "frames[2].utilization"),
+    "strength a list": (lambda m: m.update(strength=[1]), "`strength`"),
+    "root too short": (lambda m: m["frames"][0].update(root=[0.0, 0.0]), "frames[0].root"),
+    "a NaN clearance": (lambda m: m["frames"][0].update(clearance_m="nan"), "frames[0].clearance_m"),
+}
+
+
+@pytest.mark.parametrize("case", list(TAMPERED))
+def test_a_tampered_motion_json_is_refused_naming_the_key(
+    planned: Callable[[str], Path], tmp_path: Path, case: str
+) -> None:
+    """report and view --export-html read motion.json by its shape: a tampered file is refused
+    (exit 12) with the key that is wrong, never an internal error."""
+    d = tmp_path / "r"
+    shutil.copytree(planned("two-apertures"), d, ignore=shutil.ignore_patterns("report"))
+    motion = json.loads((d / "motion.json").read_text())
+    change, key = TAMPERED[case]
+    change(motion)
+    (d / "motion.json").write_text(json.dumps(motion))
+    for args in (("report", str(d)), ("view", str(d), "--export-html", str(tmp_path / "p.html"))):
+        r = run_cli(*args)
+        assert r.code == exitcodes.NOT_A_RESULT, (case, args[0], r.code, r.err)
+        assert key in r.err, (case, r.err)
+    assert not (d / "report").exists() and not (tmp_path / "p.html").exists()
+
+
+def test_deeply_nested_json_and_a_cut_glb_are_refused(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    d = tmp_path / "r"
+    shutil.copytree(planned("two-apertures"), d, ignore=shutil.ignore_patterns("report"))
+    glb = (d / "motion.glb").read_bytes()
+    (d / "motion.glb").write_bytes(glb[: len(glb) // 2])
+    r = run_cli("view", str(d), "--export-html", str(tmp_path / "p.html"))
+    assert r.code == exitcodes.NOT_A_RESULT and "cut short" in r.err, (r.code, r.err)
+    (d / "motion.json").write_text("[" * 100_000 + "]" * 100_000)
+    r = run_cli("report", str(d))
+    assert r.code == exitcodes.NOT_A_RESULT and "nested too deeply" in r.err, (r.code, r.err)
