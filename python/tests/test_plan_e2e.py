@@ -351,6 +351,19 @@ def test_python_api_plans_and_saves(tmp_path: Path) -> None:
     assert (tmp_path / "api" / "motion.json").read_text() == result.motion_json()
 
 
+def test_a_goal_that_touches_a_rail_is_pushed_clear_and_plans(tmp_path: Path) -> None:
+    """A reach under a rail at shoulder height: every goal posture the solver finds touches the
+    rail with the head; pushed clear by the neck and the trunk, it plans, and coal finds the
+    motion free at every frame and between."""
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/reach-under-rail.toml"
+    r = run_cli("check", str(task))
+    assert r.code == exitcodes.OK, (r.code, r.out)
+    r = run_cli("plan", str(task), "-o", str(tmp_path / "rail"), "--quiet")
+    assert r.code == 0, (r.code, r.err)
+    result = verify_glb(tmp_path / "rail" / "motion.glb")
+    assert result["contacts"] == [], result["contacts"][:5]
+
+
 def test_the_fig_4_scene_plans_and_coal_verifies_it(tmp_path: Path) -> None:
     """Report Fig. 4 (the waist must go back along the walk): planned, and the file checked."""
     task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/fig4-backtrack.toml"

@@ -210,7 +210,10 @@ impl Figure {
             .inner
             .link_by_name(link)
             .ok_or_else(|| bad_argument(format!("no link is named `{link}`")))?;
-        if let Some(v) = [point.0, point.1, point.2].into_iter().find(|v| !usable(*v)) {
+        if let Some(v) = [point.0, point.1, point.2]
+            .into_iter()
+            .find(|v| !usable(*v))
+        {
             return Err(bad_argument(format!(
                 "point holds {v}; every coordinate must be finite and at most 1e6 m"
             )));

@@ -358,3 +358,24 @@ fn a_mesh_mtllib_naming_a_device_or_a_fifo_is_not_followed() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A goal whose every posture found touches something is pushed clear, not refused: leaning over
+/// a bench to a target under a rail at shoulder height, the head touches the rail until the neck
+/// and trunk move it clear; the hand stays on its target.
+#[test]
+fn a_goal_reached_in_contact_is_pushed_clear_by_the_touching_links() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reach-under-rail.toml");
+    let t = Task::load(&path, &[]).expect("task");
+    let r = check(&t);
+    assert!(r.goal.valid, "{:?}", r.goal.problems);
+    let ik = r.goal.ik.as_ref().expect("goal targets");
+    assert!(ik.converged && ik.collision_free && ik.position_error_m < 2e-3);
+    assert!(r.goal.contacts.is_empty());
+    // The neck moved: the first posture found kept it at rest.
+    let fig = &t.problem.figure;
+    let neck: f64 = ["neck_flexion", "neck_lateral", "neck_rotation"]
+        .iter()
+        .map(|n| t.problem.goal.q[fig.dof_by_name(n).expect("dof").index()].abs())
+        .sum();
+    assert!(neck > 0.05, "the neck kept still: {neck}");
+}

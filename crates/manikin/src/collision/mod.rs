@@ -17,6 +17,7 @@
 //! bodies), so no query answers "no contact" for want of an algorithm.
 
 pub mod allowed;
+pub mod clear;
 mod contacts;
 mod pair;
 mod upright;

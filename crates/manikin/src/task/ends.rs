@@ -45,6 +45,13 @@ pub(super) fn ends_of(
     let mut start = end_of(ctx, "start", &spec.start, figure)?;
     let mut goal = end_of(ctx, "goal", &spec.goal, figure)?;
     let seed = spec.planner.seed.max(0) as u64;
+    // A posture pushed clear of contacts keeps half the planner's clearance (the margin its
+    // paths keep), where that is a usable number (it is checked with the settings).
+    let clearance = Some(0.5 * spec.planner.clearance_m)
+        .filter(|c| c.is_finite() && *c >= 0.0 && *c < 0.5)
+        .unwrap_or(0.0)
+        .max(1e-3);
+    let how = Solving { seed, clearance };
     let held_names = held_names(ctx, spec, figure, scene)?;
     let start_ik = if spec.start.targets.is_empty() {
         None
@@ -64,7 +71,7 @@ pub(super) fn ends_of(
             figure,
             &world,
             &mut start,
-            seed,
+            how,
         )?)
     };
     let mut data = KinematicsData::new(figure);
@@ -91,7 +98,7 @@ pub(super) fn ends_of(
         None
     } else {
         Some(solve_targets(
-            ctx, "goal", &spec.goal, figure, &world, &mut goal, seed,
+            ctx, "goal", &spec.goal, figure, &world, &mut goal, how,
         )?)
     };
     Ok(Ends {
@@ -144,6 +151,14 @@ fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, Tas
     })
 }
 
+/// How an end's targets are solved: the seed of the restarts, and the clearance a posture
+/// pushed clear of contacts keeps (m).
+#[derive(Clone, Copy)]
+struct Solving {
+    seed: u64,
+    clearance: f64,
+}
+
 /// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
 /// free of collision in `world`; the configuration takes the solution (or the best attempt).
 fn solve_targets(
@@ -153,8 +168,9 @@ fn solve_targets(
     figure: &Figure,
     world: &CollisionWorld,
     config: &mut Config,
-    seed: u64,
+    how: Solving,
 ) -> Result<EndIk, TaskError> {
+    let Solving { seed, clearance } = how;
     let mut targets = Vec::new();
     for (i, t) in end.targets.iter().enumerate() {
         let key = format!("{key}.targets[{i}]");
@@ -190,10 +206,21 @@ fn solve_targets(
         comfort: end.comfort,
         ..Default::default()
     };
-    let result = ik::solve(figure, &root_t, &config.q, &targets, &opts, &mut |q| {
+    let mut result = ik::solve(figure, &root_t, &config.q, &targets, &opts, &mut |q| {
         forward_kinematics(figure, &root_t, q, &mut scratch);
         world.contacts(figure, &scratch, 0.0).is_empty()
     });
+    // Reached, but in contact: pushed clear in the targets' null space, the touching links'
+    // DOFs (the neck for the head, say) taking part.
+    if result.converged && !result.accepted {
+        let tolerance = (opts.tolerance_m, opts.tolerance_rad);
+        if let Some(q) = crate::collision::clear::clear_posture(
+            world, figure, &root_t, &result.q, &targets, clearance, tolerance,
+        ) {
+            result.q = q;
+            result.accepted = true;
+        }
+    }
     config.q = result.q.clone();
     Ok(EndIk { targets, result })
 }
