@@ -42,6 +42,20 @@ pub const OUTPUT_FILES: [&str; 6] = [
     "report",
 ];
 
+/// The lock a plan holds on a result directory while it writes there.
+pub const LOCK_FILE: &str = ".manikin.lock";
+
+/// Whether `name` is a file manikin writes in a result directory: an output, the lock, or an
+/// output's temporary (`.motion.glb.tmp`) that a write stopped midway left.
+fn ours(name: &str) -> bool {
+    OUTPUT_FILES.contains(&name)
+        || name == LOCK_FILE
+        || name
+            .strip_prefix('.')
+            .and_then(|n| n.strip_suffix(".tmp"))
+            .is_some_and(|n| OUTPUT_FILES.contains(&n))
+}
+
 /// Why a result could not be written.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -57,6 +71,16 @@ pub enum OutputError {
     /// The path exists and is not a directory.
     #[error("`{0}` exists and is not a directory")]
     NotADirectory(PathBuf),
+    /// Another plan is writing into the directory.
+    #[error("another plan (process {pid}) is writing into `{dir}`; wait for it, or remove `{lock}` if none is")]
+    Busy {
+        /// The directory.
+        dir: PathBuf,
+        /// The process holding the lock.
+        pid: String,
+        /// The lock file.
+        lock: PathBuf,
+    },
     /// The output path is empty.
     #[error("the output path is empty; name a directory (an unset variable in a script?)")]
     Empty,
@@ -92,7 +116,7 @@ pub fn check_output_dir(dir: &Path) -> Result<(), OutputError> {
         .map_err(io)?
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| !OUTPUT_FILES.contains(&n.as_str()))
+        .filter(|n| !ours(n))
         .collect();
     foreign.sort();
     if foreign.is_empty() {
@@ -208,19 +232,111 @@ pub fn write_result(
     if let Some(b) = bvh {
         files.insert(2, ("motion.bvh", b.into_bytes()));
     }
-    let mut out = Vec::new();
-    for (name, bytes) in files {
-        let p = dir.join(name);
-        std::fs::write(&p, bytes).map_err(|e| OutputError::Io {
-            path: p.clone(),
-            source: e,
-        })?;
-        out.push(p);
-    }
+    let lock = Lock::take(dir)?;
+    let out = replace_files(dir, &files);
+    drop(lock);
     Ok(Written {
-        paths: out,
+        paths: out?,
         skipped,
     })
+}
+
+/// Writes `files` into `dir` so that no reader sees a mixture of two plans: every file first to
+/// a temporary name beside it, then the earlier `motion.json` removed, the others renamed into
+/// place, and `motion.json` renamed last. A write stopped midway leaves no `motion.json`
+/// (readers refuse the folder) or the new one with all its files.
+fn replace_files(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, OutputError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError::Io { path, source }
+    };
+    let tmp = |name: &str| dir.join(format!(".{name}.tmp"));
+    for (name, bytes) in files {
+        let t = tmp(name);
+        // A link planted at the temporary name is removed, not written through.
+        let _ = std::fs::remove_file(&t);
+        if let Err(e) = std::fs::write(&t, bytes) {
+            for (n, _) in files {
+                let _ = std::fs::remove_file(tmp(n));
+            }
+            return Err(io(&t)(e));
+        }
+    }
+    let json = dir.join("motion.json");
+    match std::fs::remove_file(&json) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&json)(e)),
+        _ => {}
+    }
+    let mut out = Vec::new();
+    let (last, rest): (Vec<_>, Vec<_>) = files.iter().partition(|(n, _)| *n == "motion.json");
+    for (name, _) in rest.iter().chain(&last) {
+        let p = dir.join(name);
+        std::fs::rename(tmp(name), &p).map_err(io(&p))?;
+        out.push(p);
+    }
+    // In the order the files were given.
+    out.sort_by_key(|p| files.iter().position(|(n, _)| p.ends_with(n)));
+    Ok(out)
+}
+
+/// The lock on a result directory: [`LOCK_FILE`] holding the writer's process id, made with
+/// `create_new` (so two writers cannot both hold it), removed when dropped. A lock left by a
+/// process that no longer runs (a plan killed while writing) is taken over.
+struct Lock(PathBuf);
+
+impl Lock {
+    fn take(dir: &Path) -> Result<Lock, OutputError> {
+        let path = dir.join(LOCK_FILE);
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    use std::io::Write;
+                    let _ = write!(f, "{}", std::process::id());
+                    return Ok(Lock(path));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let pid = std::fs::read_to_string(&path).unwrap_or_default();
+                    let pid = pid.trim().to_string();
+                    if process_runs(&pid) {
+                        return Err(OutputError::Busy {
+                            dir: dir.to_path_buf(),
+                            pid,
+                            lock: path,
+                        });
+                    }
+                    let _ = std::fs::remove_file(&path);
+                }
+                Err(source) => return Err(OutputError::Io { path, source }),
+            }
+        }
+        Err(OutputError::Busy {
+            dir: dir.to_path_buf(),
+            pid: "unknown".into(),
+            lock: path,
+        })
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+/// Whether process `pid` runs (where the system says; elsewhere a lock is taken as live).
+fn process_runs(pid: &str) -> bool {
+    let Ok(n) = pid.parse::<u32>() else {
+        return false;
+    };
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(n.to_string()).exists()
+    } else {
+        true
+    }
 }
 
 #[cfg(test)]
@@ -234,5 +350,77 @@ mod tests {
         }
         assert_eq!(y_up(Vec3::Z), Vec3::Y);
         assert_eq!(y_up(Vec3::Y), -Vec3::Z);
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("manikin-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).expect("scratch dir");
+        d
+    }
+
+    /// A write stopped midway leaves temporaries and a lock: the folder is still ours (planning
+    /// again may replace it), and the next write leaves neither behind.
+    #[test]
+    fn a_stopped_write_leaves_a_folder_the_next_write_cleans() {
+        let d = scratch("stopped");
+        std::fs::write(d.join("motion.glb"), b"old glb").expect("write");
+        std::fs::write(d.join(".motion.glb.tmp"), b"half").expect("write");
+        std::fs::write(d.join(LOCK_FILE), b"4000000000").expect("write");
+        check_output_dir(&d).expect("only manikin's files");
+        let files: Vec<(&str, Vec<u8>)> = vec![
+            ("motion.json", b"{}".to_vec()),
+            ("motion.glb", b"new glb".to_vec()),
+        ];
+        let lock = Lock::take(&d).expect("a dead writer's lock is taken over");
+        let out = replace_files(&d, &files).expect("written");
+        drop(lock);
+        assert_eq!(out, vec![d.join("motion.json"), d.join("motion.glb")]);
+        let mut names: Vec<String> = std::fs::read_dir(&d)
+            .expect("dir")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["motion.glb", "motion.json"]);
+        assert_eq!(
+            std::fs::read(d.join("motion.glb")).expect("read"),
+            b"new glb"
+        );
+        // A foreign file is still refused.
+        std::fs::write(d.join(".motion.glb.tmp.bak"), b"mine").expect("write");
+        assert!(check_output_dir(&d).is_err());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// A live writer's lock refuses a second writer, naming the process; released on drop.
+    #[test]
+    fn a_second_writer_is_refused_while_the_first_holds_the_lock() {
+        let d = scratch("busy");
+        let first = Lock::take(&d).expect("free");
+        let second = Lock::take(&d);
+        let pid = std::process::id().to_string();
+        assert!(
+            matches!(&second, Err(OutputError::Busy { pid: p, .. }) if *p == pid),
+            "{:?}",
+            second.err()
+        );
+        drop(first);
+        assert!(!d.join(LOCK_FILE).exists());
+        Lock::take(&d).expect("free again");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    /// A link at a temporary name is replaced, and what it points to is left alone.
+    #[cfg(unix)]
+    #[test]
+    fn a_link_at_a_temporary_name_is_not_written_through() {
+        let d = scratch("link");
+        let target = d.join("precious.txt");
+        std::fs::write(&target, b"keep").expect("write");
+        std::os::unix::fs::symlink(&target, d.join(".motion.json.tmp")).expect("link");
+        replace_files(&d, &[("motion.json", b"{}".to_vec())]).expect("written");
+        assert_eq!(std::fs::read(&target).expect("read"), b"keep");
+        assert_eq!(std::fs::read(d.join("motion.json")).expect("read"), b"{}");
+        let _ = std::fs::remove_dir_all(&d);
     }
 }
