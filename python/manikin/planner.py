@@ -32,7 +32,8 @@ class PlanResult:
 
     @property
     def status(self) -> str:
-        """``"solved"``, ``"no_path"``, ``"budget_exhausted"`` or ``"strength_infeasible"``."""
+        """``"solved"``, ``"no_path"``, ``"budget_exhausted"``, ``"cancelled"`` or
+        ``"strength_infeasible"``."""
         return str(self._inner.status)
 
     @property
@@ -198,10 +199,16 @@ def plan(
 
     worker = threading.Thread(target=run, name="manikin-plan", daemon=True)
     worker.start()
-    while worker.is_alive():
-        worker.join(poll_s)
-        if on_progress is not None:
-            on_progress(list(progress.snapshot()))
+    try:
+        while worker.is_alive():
+            worker.join(poll_s)
+            if on_progress is not None:
+                on_progress(list(progress.snapshot()))
+    except KeyboardInterrupt:
+        # Ctrl-C stops the planner too, not only the wait for it; nothing is returned or written.
+        progress.cancel()
+        worker.join()
+        raise
     if on_progress is not None:
         on_progress(list(progress.snapshot()))
     if "error" in box:

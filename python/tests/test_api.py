@@ -178,3 +178,18 @@ def test_bad_problems_and_settings_are_refused_with_what_is_wrong() -> None:
         scene.add_box("a", size_m=(1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
     with pytest.raises(manikin.ManikinError, match="positive"):
         scene.add_box("b", size_m=(-1.0, 1.0, 1.0), position_m=(5.0, 0.0, 0.5))
+
+
+def test_ctrl_c_stops_the_planner_not_only_the_wait() -> None:
+    """A KeyboardInterrupt while planning reaches the caller, and the planner itself has stopped
+    by then (before, the call returned while the planner ran on to the end)."""
+    import _thread
+    import threading
+
+    task = manikin.Task.load(EXAMPLES / "shelf-lift.toml", {"planner.resolution_deg": "3.0"})
+    timer = threading.Timer(0.5, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        manikin.plan(task, threads=1)
+    timer.cancel()
+    assert not any(t.name == "manikin-plan" and t.is_alive() for t in threading.enumerate())

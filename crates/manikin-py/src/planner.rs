@@ -33,6 +33,12 @@ impl PlanProgress {
         Self::default()
     }
 
+    /// Asks the plan to stop (Ctrl-C): it ends within a batch of cells with the status
+    /// `"cancelled"`.
+    fn cancel(&self) {
+        self.inner.cancel();
+    }
+
     /// The stages so far: `(name, attempt, done, failed, cells_evaluated)` each.
     fn snapshot(&self) -> Vec<(String, usize, bool, bool, u64)> {
         self.inner
@@ -53,13 +59,14 @@ pub struct PlanResult {
 
 #[pymethods]
 impl PlanResult {
-    /// `"solved"`, `"no_path"`, `"budget_exhausted"` or `"strength_infeasible"`.
+    /// `"solved"`, `"no_path"`, `"budget_exhausted"`, `"cancelled"` or `"strength_infeasible"`.
     #[getter]
     fn status(&self) -> &'static str {
         match self.inner.status {
             PlanStatus::Solved => "solved",
             PlanStatus::NoPath { .. } => "no_path",
             PlanStatus::BudgetExhausted { .. } => "budget_exhausted",
+            PlanStatus::Cancelled { .. } => "cancelled",
             PlanStatus::StrengthInfeasible { .. } => "strength_infeasible",
         }
     }
@@ -80,6 +87,7 @@ impl PlanResult {
             PlanStatus::Solved => None,
             PlanStatus::NoPath { message, .. }
             | PlanStatus::BudgetExhausted { message, .. }
+            | PlanStatus::Cancelled { message, .. }
             | PlanStatus::StrengthInfeasible { message, .. } => Some(message.clone()),
         }
     }
@@ -91,6 +99,7 @@ impl PlanResult {
             PlanStatus::Solved => None,
             PlanStatus::NoPath { group, .. }
             | PlanStatus::BudgetExhausted { group, .. }
+            | PlanStatus::Cancelled { group, .. }
             | PlanStatus::StrengthInfeasible { group, .. } => Some(group.clone()),
         }
     }

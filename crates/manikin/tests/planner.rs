@@ -512,3 +512,21 @@ fn the_refined_walk_is_smooth_verified_and_at_rest_at_both_ends() {
     assert!(!played.refinement.as_deref().is_some_and(|r| r.applied));
     assert_eq!(quality(&task.problem, &played), refinement.before);
 }
+
+/// A cancelled plan stops with its own status, without a motion, having evaluated no more than
+/// a batch of cells of the stage it was in (here: cancelled before it began).
+#[test]
+fn a_cancelled_plan_stops_with_its_own_status() {
+    let task = example("two-apertures");
+    let progress = manikin::planner::Progress::default();
+    progress.cancel();
+    let r = manikin::planner::plan_with(&task.problem, &task.settings, &progress);
+    assert!(
+        matches!(r.status, PlanStatus::Cancelled { .. }),
+        "{:?}",
+        r.status
+    );
+    assert!(r.motion.is_none());
+    let evaluated: u64 = r.stats.groups.iter().map(|g| g.cells_evaluated).sum();
+    assert!(evaluated <= 1024, "{evaluated} cells after the cancel");
+}

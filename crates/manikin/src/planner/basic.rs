@@ -37,7 +37,7 @@ pub struct GroupProblem<'a> {
     /// The settings: resolution, t steps, margin, search mode, PROJ.
     pub settings: &'a Settings,
     /// Limits.
-    pub limits: Limits,
+    pub limits: Limits<'a>,
 }
 
 /// A planned group.

@@ -66,6 +66,7 @@ fn no_path(
         SearchFailure::OutOfTime => {
             "the wall-clock limit ran out (planner.time_budget_s)".to_string()
         }
+        SearchFailure::Cancelled => "the plan was cancelled".to_string(),
         SearchFailure::OutOfWork { limit } => format!(
             "its search evaluated {limit} cells, its work budget (planner.max_cells_evaluated)"
         ),
@@ -79,9 +80,13 @@ fn no_path(
         SearchFailure::OutOfWork { .. } => Some("cells"),
         _ => None,
     };
-    let status = match budget {
+    let status = match (budget, &reason) {
+        (_, SearchFailure::Cancelled) => PlanStatus::Cancelled {
+            group: group.to_string(),
+            message: format!("the plan was cancelled in group `{group}`"),
+        },
         // Not "no path": the search stopped before it could tell.
-        Some(budget) => PlanStatus::BudgetExhausted {
+        (Some(budget), _) => PlanStatus::BudgetExhausted {
             group: group.to_string(),
             budget: budget.to_string(),
             message: format!(
@@ -91,7 +96,7 @@ fn no_path(
                 s.nodes_evaluated
             ),
         },
-        None => PlanStatus::NoPath {
+        (None, _) => PlanStatus::NoPath {
             group: group.to_string(),
             reason,
             free_fraction,
@@ -274,7 +279,7 @@ struct Run<'a> {
     problem: &'a Problem,
     settings: &'a Settings,
     /// The search budget of each stage.
-    limits: Limits,
+    limits: Limits<'a>,
     /// When the whole plan's wall-clock limit ends, if it has one.
     deadline: Option<Instant>,
     progress: &'a Progress,
@@ -322,7 +327,11 @@ fn branch_tries(
             Err(mut f) => {
                 f.stats.iter_mut().for_each(|x| x.attempt = attempt);
                 stats.groups.extend(std::mem::take(&mut f.stats));
-                let late = run.deadline.is_some_and(|d| Instant::now() > d);
+                let late = run.deadline.is_some_and(|d| Instant::now() > d)
+                    || run
+                        .progress
+                        .cancel_flag()
+                        .load(std::sync::atomic::Ordering::Relaxed);
                 if attempt + 1 == LOOKAHEAD_LADDER.len() || late {
                     return Err(f);
                 }
@@ -366,6 +375,7 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
         .map(|s| t0 + Duration::from_secs_f64(s));
     let limits = Limits {
         deadline,
+        cancel: Some(progress.cancel_flag()),
         max_nodes: settings.max_grid_cells,
         max_evaluated: settings.max_cells_evaluated,
     };
@@ -435,11 +445,31 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     stats.compute_time_s = t0.elapsed().as_secs_f64();
     totals(&mut stats, problem, root_moves);
 
-    // Playback, then the refinement (report 11.4).
+    // Playback, then the refinement (report 11.4); a cancelled plan stops before each.
+    let cancelled = |stage: &str, stats: PlanStats| PlanResult {
+        status: PlanStatus::Cancelled {
+            group: stage.to_string(),
+            message: format!("the plan was cancelled before its {stage}"),
+        },
+        motion: None,
+        chain: None,
+        stats,
+    };
+    let stop = || {
+        progress
+            .cancel_flag()
+            .load(std::sync::atomic::Ordering::Relaxed)
+    };
+    if stop() {
+        return cancelled("playback", stats);
+    }
     let t1 = Instant::now();
     progress.start("playback", 0);
     let played = playback::play(problem, settings, &chain, below, &mut stats);
     progress.finish(!played.verified, 0);
+    if stop() {
+        return cancelled("refinement", stats);
+    }
     progress.start("refinement", 0);
     let motion = refine::refine(problem, settings, played);
     let refinement = motion.refinement.as_deref();

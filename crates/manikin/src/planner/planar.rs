@@ -46,7 +46,7 @@ pub struct PlanarProblem<'a> {
     /// The settings: planar resolution and heading steps, margin, search mode.
     pub settings: &'a Settings,
     /// Limits.
-    pub limits: Limits,
+    pub limits: Limits<'a>,
 }
 
 /// Sets `cfg` to the start posture at planar point `p` (heading, x, y).

@@ -14,6 +14,8 @@ use crate::cspace::Config;
 #[derive(Debug, Default)]
 pub struct Progress {
     stages: std::sync::Mutex<Vec<ProgressEntry>>,
+    /// Set to stop the plan (Ctrl-C): the searches stop within a batch of cells.
+    cancelled: std::sync::atomic::AtomicBool,
 }
 
 /// One stage in [`Progress`].
@@ -59,6 +61,20 @@ impl Motion {
 }
 
 impl Progress {
+    /// Asks the plan to stop: its searches end with [`SearchFailure::Cancelled`] within a batch
+    /// of cells, and the plan with the status `Cancelled`.
+    ///
+    /// [`SearchFailure::Cancelled`]: super::SearchFailure::Cancelled
+    pub fn cancel(&self) {
+        self.cancelled
+            .store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The flag [`Progress::cancel`] sets, for the searches to read.
+    pub fn cancel_flag(&self) -> &std::sync::atomic::AtomicBool {
+        &self.cancelled
+    }
+
     /// A copy of the stages so far.
     pub fn snapshot(&self) -> Vec<ProgressEntry> {
         self.stages.lock().map(|s| s.clone()).unwrap_or_default()
@@ -101,6 +117,13 @@ pub enum PlanStatus {
         reason: SearchFailure,
         /// Fraction of the evaluated nodes of its space that were free.
         free_fraction: f64,
+        /// A sentence for the user.
+        message: String,
+    },
+    /// The plan was cancelled (Ctrl-C) before it finished.
+    Cancelled {
+        /// The group whose search stopped.
+        group: String,
         /// A sentence for the user.
         message: String,
     },

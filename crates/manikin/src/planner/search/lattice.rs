@@ -25,11 +25,13 @@ pub(super) struct Lattice<'a, W> {
     ws: W,
     point: Vec<f64>,
     pub(super) stats: SearchStats,
-    limits: Limits,
+    limits: Limits<'a>,
     /// Set once the deadline has passed.
     pub(super) out_of_time: bool,
     /// Set once the work budget (cells evaluated) is spent.
     pub(super) out_of_work: bool,
+    /// Set once the caller cancels.
+    pub(super) cancelled: bool,
 }
 
 impl<'a, W: Send> Lattice<'a, W> {
@@ -38,7 +40,7 @@ impl<'a, W: Send> Lattice<'a, W> {
         axes: &'a [Axis],
         free: &'a FreeTest<'a, W>,
         make: &'a MakeWorkspace<'a, W>,
-        limits: Limits,
+        limits: Limits<'a>,
     ) -> Lattice<'a, W> {
         let mut strides = Vec::with_capacity(axes.len());
         let mut total: u64 = 1;
@@ -62,6 +64,7 @@ impl<'a, W: Send> Lattice<'a, W> {
             limits,
             out_of_time: false,
             out_of_work: false,
+            cancelled: false,
         }
     }
 }
@@ -102,6 +105,7 @@ impl<W: Send> Lattice<'_, W> {
             self.out_of_work = true;
         }
         if self.stats.nodes_evaluated % 512 == 0 {
+            self.poll_cancel();
             if let Some(d) = self.limits.deadline {
                 if Instant::now() > d {
                     self.out_of_time = true;
@@ -156,6 +160,7 @@ impl<W: Send> Lattice<'_, W> {
         if self.stats.nodes_evaluated >= self.limits.max_evaluated {
             self.out_of_work = true;
         }
+        self.poll_cancel();
         if let Some(d) = self.limits.deadline {
             if Instant::now() > d {
                 self.out_of_time = true;
@@ -163,9 +168,19 @@ impl<W: Send> Lattice<'_, W> {
         }
     }
 
+    fn poll_cancel(&mut self) {
+        if self
+            .limits
+            .cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+        {
+            self.cancelled = true;
+        }
+    }
+
     /// Whether the search must stop: its work budget is spent or its deadline passed.
     pub(super) fn stopped(&self) -> bool {
-        self.out_of_time || self.out_of_work
+        self.out_of_time || self.out_of_work || self.cancelled
     }
 
     /// Marks a node blocked (after a failed validation between nodes).

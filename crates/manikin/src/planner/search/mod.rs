@@ -179,6 +179,8 @@ pub enum SearchFailure {
     Disconnected,
     /// The wall-clock limit (`planner.time_budget_s`) ran out.
     OutOfTime,
+    /// The caller cancelled the plan.
+    Cancelled,
     /// The search evaluated as many cells as its work budget allows
     /// (`planner.max_cells_evaluated`).
     OutOfWork {
@@ -196,19 +198,22 @@ pub enum SearchFailure {
 
 /// Limits of one search.
 #[derive(Copy, Clone, Debug)]
-pub struct Limits {
+pub struct Limits<'a> {
     /// Stop when this instant is passed.
     pub deadline: Option<Instant>,
+    /// Stop when this is set (the caller cancels: Ctrl-C).
+    pub cancel: Option<&'a std::sync::atomic::AtomicBool>,
     /// Refuse lattices larger than this.
     pub max_nodes: u64,
     /// Stop once this many cells are evaluated (the work budget: the same on every machine).
     pub max_evaluated: u64,
 }
 
-impl Limits {
+impl Limits<'_> {
     /// No deadline and no size limit.
-    pub const NONE: Limits = Limits {
+    pub const NONE: Limits<'static> = Limits {
         deadline: None,
+        cancel: None,
         max_nodes: u64::MAX,
         max_evaluated: u64::MAX,
     };
@@ -297,6 +302,9 @@ pub fn search<W: Send>(
         if lat.out_of_work {
             let limit = limits.max_evaluated;
             return (Err(SearchFailure::OutOfWork { limit }), lat.stats);
+        }
+        if lat.cancelled {
+            return (Err(SearchFailure::Cancelled), lat.stats);
         }
         let Some(path) = found else {
             return (Err(SearchFailure::Disconnected), lat.stats);
@@ -516,6 +524,7 @@ mod tests {
         ];
         let limits = Limits {
             deadline: None,
+            cancel: None,
             max_nodes: 1000,
             max_evaluated: u64::MAX,
         };
@@ -553,6 +562,7 @@ mod tests {
             let run = |max_evaluated: u64| {
                 let limits = Limits {
                     deadline: None,
+                    cancel: None,
                     max_nodes: u64::MAX,
                     max_evaluated,
                 };
