@@ -241,31 +241,14 @@ pub fn clear_posture(
     None
 }
 
-/// The targets' weighted residual, and the largest position and orientation errors.
+/// The targets' weighted residual (the goal IK's), and the largest position and orientation
+/// errors.
 fn residual(targets: &[IkTarget], data: &KinematicsData) -> (DVector<f64>, f64, f64) {
     let rows: usize = targets
         .iter()
         .map(|t| if t.orientation.is_some() { 6 } else { 3 })
         .sum();
     let mut e = DVector::zeros(rows);
-    let (mut pos, mut ori) = (0.0f64, 0.0f64);
-    let mut row = 0;
-    for t in targets {
-        let d = t.position - data.world_point(t.link, t.point_local);
-        pos = pos.max(d.length());
-        (e[row], e[row + 1], e[row + 2]) = (d.x, d.y, d.z);
-        row += 3;
-        if let Some(goal) = t.orientation {
-            let mut r = goal * data.world_from_link[t.link.index()].rotation.inverse();
-            if r.w < 0.0 {
-                r = -r;
-            }
-            let w = r.to_scaled_axis();
-            ori = ori.max(w.length());
-            let w = w * ORIENTATION_WEIGHT_M;
-            (e[row], e[row + 1], e[row + 2]) = (w.x, w.y, w.z);
-            row += 3;
-        }
-    }
+    let (pos, ori) = crate::kinematics::ik::residuals(data, targets, &mut e);
     (e, pos, ori)
 }

@@ -86,7 +86,13 @@ pub struct IkResult {
     pub attempts: usize,
 }
 
-fn residuals(data: &KinematicsData, targets: &[IkTarget], e: &mut DVector<f64>) -> (f64, f64) {
+/// The targets' residual in `e` (orientation rows weighted by [`defaults::IK_ORIENTATION_WEIGHT_M`]),
+/// and the largest position and orientation errors (m, rad).
+pub(crate) fn residuals(
+    data: &KinematicsData,
+    targets: &[IkTarget],
+    e: &mut DVector<f64>,
+) -> (f64, f64) {
     let (mut pos, mut ori) = (0.0f64, 0.0f64);
     let mut row = 0;
     for t in targets {
