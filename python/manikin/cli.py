@@ -354,6 +354,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
         return exitcodes.OK
     except view.PlayerMissingError as e:
         raise _ExitError(str(e), exitcodes.NO_PLAYER) from None
+    except NotAResultError as e:
+        raise _ExitError(str(e), exitcodes.NOT_A_RESULT) from None
 
 
 def _cmd_report(args: argparse.Namespace) -> int:

@@ -19,7 +19,14 @@ import webbrowser
 from collections.abc import Callable
 from pathlib import Path
 
-from manikin.result import ResultDir
+from manikin.result import NotAResultError, ResultDir
+
+SOCKET_TIMEOUT_S = 10.0
+"""A client that sends nothing for this long is dropped (s)."""
+MAX_CLIENTS = 32
+"""Requests served at once; more wait their turn."""
+BACKLOG = 128
+"""Connections the system queues before the server accepts them."""
 
 PLAYER_ENV = "MANIKIN_VIEWER_DIST"
 """Environment variable naming the built player's folder (default: ``viewer/dist`` of the
@@ -78,15 +85,30 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def _read_once(path: Path) -> bytes:
+    """The file's bytes, read when the server starts; a link is not followed (a file swapped for
+    a link while serving changes nothing: the bytes are already read)."""
+    if path.is_symlink():
+        raise NotAResultError(f"`{path}` is a symbolic link; manikin view does not follow links")
+    try:
+        return path.read_bytes()
+    except OSError as e:
+        raise NotAResultError(f"`{path}` cannot be read: {e.strerror or e}") from None
+
+
 def _handler(page: Path, result: ResultDir, port: list[int]) -> type[http.server.BaseHTTPRequestHandler]:
-    files: dict[str, tuple[Path, str]] = {
-        "/": (page, "text/html; charset=utf-8"),
-        "/index.html": (page, "text/html; charset=utf-8"),
-        "/result/motion.json": (result.json_path, "application/json"),
-        "/result/motion.glb": (result.glb_path, "model/gltf-binary"),
-    }
+    files: dict[str, tuple[bytes, str]] = {}
+    for route, path, kind in (
+        ("/", page, "text/html; charset=utf-8"),
+        ("/result/motion.json", result.json_path, "application/json"),
+        ("/result/motion.glb", result.glb_path, "model/gltf-binary"),
+    ):
+        files[route] = (_read_once(path), kind)
+    files["/index.html"] = files["/"]
 
     class Handler(http.server.BaseHTTPRequestHandler):
+        timeout = SOCKET_TIMEOUT_S
+
         def do_GET(self) -> None:
             # Only pages of this server may read it: a foreign site reaching 127.0.0.1 through a
             # rebound host name sends its own name in Host.
@@ -98,22 +120,53 @@ def _handler(page: Path, result: ResultDir, port: list[int]) -> type[http.server
             if entry is None:
                 self.send_error(404, "the player serves only itself and the result's motion files")
                 return
-            try:
-                body = entry[0].read_bytes()
-            except OSError as e:
-                self.send_error(500, f"cannot read {entry[0].name}: {e}")
-                return
+            body = entry[0]
             self.send_response(200)
             self.send_header("Content-Type", entry[1])
             self.send_header("Content-Length", str(len(body)))
             self.send_header("Cache-Control", "no-store")
             self.end_headers()
-            self.wfile.write(body)
+            try:
+                self.wfile.write(body)
+            except (BrokenPipeError, ConnectionResetError):
+                pass  # the client went away: nothing to tell anyone
 
         def log_message(self, format: str, *args: object) -> None:
             pass
 
     return Handler
+
+
+class _Server(http.server.ThreadingHTTPServer):
+    """A threading server with a normal backlog, at most :data:`MAX_CLIENTS` requests served at
+    once, and quiet about clients that disconnect or time out."""
+
+    request_queue_size = BACKLOG
+    daemon_threads = True
+
+    def __init__(self, address: tuple[str, int], handler: type[http.server.BaseHTTPRequestHandler]) -> None:
+        super().__init__(address, handler)
+        self._slots = threading.BoundedSemaphore(MAX_CLIENTS)
+
+    def process_request(self, request: object, client_address: object) -> None:
+        self._slots.acquire()
+        try:
+            super().process_request(request, client_address)  # type: ignore[arg-type]
+        except BaseException:
+            self._slots.release()
+            raise
+
+    def process_request_thread(self, request: object, client_address: object) -> None:
+        try:
+            super().process_request_thread(request, client_address)  # type: ignore[arg-type]
+        finally:
+            self._slots.release()
+
+    def handle_error(self, request: object, client_address: object) -> None:
+        kind = sys.exc_info()[0]
+        if kind is not None and issubclass(kind, (ConnectionError, TimeoutError)):
+            return
+        super().handle_error(request, client_address)  # type: ignore[arg-type]
 
 
 def serve(
@@ -127,7 +180,7 @@ def serve(
     set or the process is interrupted. ``on_ready`` receives the address once it listens."""
     page = player_html()
     bound = [port]
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", port), _handler(page, result, bound))
+    server = _Server(("127.0.0.1", port), _handler(page, result, bound))
     bound[0] = int(server.server_address[1])
     url = f"http://127.0.0.1:{bound[0]}/"
     if on_ready is not None:

@@ -169,3 +169,58 @@ def test_view_refuses_requests_for_another_host(served: str) -> None:
     with pytest.raises(urllib.error.HTTPError) as e:
         urllib.request.urlopen(req)
     assert e.value.code == 403
+
+
+def test_the_server_drops_idle_clients_and_keeps_serving(
+    planned: Callable[[str], Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Idle connections are dropped after the socket timeout and clients that vanish mid-answer
+    print nothing; meanwhile a request is answered from the bytes read at start, even when the
+    file on disk is swapped for a link."""
+    import socket
+    import threading
+    import urllib.request
+
+    from manikin import view
+    from manikin.result import open_result
+
+    d = tmp_path / "r"
+    shutil.copytree(planned("two-apertures"), d, ignore=shutil.ignore_patterns("report"))
+    monkeypatch.setattr(view, "SOCKET_TIMEOUT_S", 0.5)
+    monkeypatch.setattr(view, "player_html", lambda: d / "timing.json")
+    result = open_result(d)
+    want = result.json_path.read_bytes()
+    stop = threading.Event()
+    urls: list[str] = []
+    server = threading.Thread(
+        target=view.serve,
+        args=(result,),
+        kwargs={"open_browser": False, "on_ready": urls.append, "stop": stop},
+        daemon=True,
+    )
+    server.start()
+    while not urls:
+        stop.wait(0.05)
+    host, port = urls[0].split("//")[1].rstrip("/").split(":")
+    secret = tmp_path / "secret.txt"
+    secret.write_text("not for the browser")
+    result.json_path.unlink()
+    result.json_path.symlink_to(secret)
+    idle = [socket.create_connection((host, int(port))) for _ in range(40)]
+    try:
+        got = urllib.request.urlopen(urls[0] + "result/motion.json", timeout=10).read()
+        assert got == want
+        # An idle client is dropped: its socket reads end (b"") once the server closes it.
+        idle[0].settimeout(10)
+        assert idle[0].recv(1) == b""
+        # A client that asks and vanishes.
+        s = socket.create_connection((host, int(port)))
+        s.sendall(f"GET /result/motion.glb HTTP/1.1\r\nHost: {host}:{port}\r\n\r\n".encode())
+        s.close()
+        assert urllib.request.urlopen(urls[0] + "result/motion.json", timeout=10).read() == want
+    finally:
+        for c in idle:
+            c.close()
+        stop.set()
+        server.join(timeout=10)
+    assert not server.is_alive()
