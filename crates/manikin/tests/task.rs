@@ -379,3 +379,21 @@ fn a_goal_reached_in_contact_is_pushed_clear_by_the_touching_links() {
         .sum();
     assert!(neck > 0.05, "the neck kept still: {neck}");
 }
+
+/// A task file of megabytes is refused at once, before it is parsed (a 50 MB description made
+/// `check` run for minutes).
+#[test]
+fn a_task_file_of_megabytes_is_refused_before_it_is_parsed() {
+    let dir = std::env::temp_dir().join(format!("manikin-big-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("big.toml");
+    let text = format!(
+        "[task]\ndescription = \"{}\"\n{MINIMAL}",
+        "x".repeat(2 << 20)
+    );
+    std::fs::write(&path, text).expect("write");
+    let e = Task::load(&path, &[]).expect_err("refused");
+    assert_eq!(e.kind(), ErrorKind::Asset, "{e}");
+    assert!(e.to_string().contains("at most"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

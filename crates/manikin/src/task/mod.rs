@@ -141,10 +141,23 @@ impl Task {
     /// Reads and validates a task file, with `key=value` overrides applied first.
     pub fn load(path: &Path, overrides: &[(String, String)]) -> Result<Task, TaskError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| TaskError::Unreadable {
+        let unreadable = |reason: String| TaskError::Unreadable {
             file: file.clone(),
-            reason: e.to_string(),
-        })?;
+            reason,
+        };
+        // A task is a page or two of TOML: a file of many megabytes is not one (a 50 MB
+        // description made `check` run for minutes), nor is a device or a FIFO.
+        let meta = std::fs::metadata(path).map_err(|e| unreadable(e.to_string()))?;
+        if !meta.is_file() {
+            return Err(unreadable("it is not a regular file".into()));
+        }
+        if meta.len() > MAX_TASK_BYTES {
+            return Err(unreadable(format!(
+                "it is {} bytes; a task file is at most {MAX_TASK_BYTES} bytes",
+                meta.len()
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(|e| unreadable(e.to_string()))?;
         let base = path
             .parent()
             .map(Path::to_path_buf)
@@ -308,6 +321,9 @@ fn motion_of(ctx: &Ctx, m: &spec::MotionSpec) -> Result<MotionSettings, TaskErro
         speed_scale: ctx.positive("motion.speed_scale", m.speed_scale)?,
     })
 }
+
+/// The largest task file read (bytes): 1 MiB.
+pub const MAX_TASK_BYTES: u64 = 1 << 20;
 
 /// The planner settings of `[planner]`, each value checked against its range.
 fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> {
