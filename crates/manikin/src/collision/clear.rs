@@ -14,10 +14,8 @@ use super::pair::world;
 use super::{CollisionWorld, Held};
 use crate::geometry::{Transform, Vec3};
 use crate::ids::{DofId, LinkId};
-use crate::kinematics::ik::IkTarget;
-use crate::kinematics::{
-    dofs_moving, forward_kinematics, point_jacobian, rotation_jacobian, KinematicsData,
-};
+use crate::kinematics::ik::{residuals, rows, targets_jacobian, IkTarget};
+use crate::kinematics::{dofs_moving, forward_kinematics, point_jacobian, KinematicsData};
 use crate::model::Figure;
 
 /// Steps of [`clear_posture`] at most.
@@ -26,8 +24,6 @@ const STEPS: usize = 80;
 const STEP_RAD: f64 = 0.05;
 /// Deepest contacts used in one step.
 const MOST_CONTACTS: usize = 8;
-/// Weight of orientation in the targets' rows (m per rad), as the goal IK's.
-const ORIENTATION_WEIGHT_M: f64 = crate::defaults::IK_ORIENTATION_WEIGHT_M;
 
 /// A contact to push apart: a point of `link` (world), the direction it must move, and how far.
 #[derive(Clone, Debug)]
@@ -187,24 +183,7 @@ pub fn clear_posture(
         let n = dofs.len();
         let rows = e.len();
         let mut jt = DMatrix::zeros(rows, n);
-        let mut row = 0;
-        for t in targets {
-            let p = data.world_point(t.link, t.point_local);
-            point_jacobian(figure, &data, t.link, p, &mut col);
-            for (k, d) in dofs.iter().enumerate() {
-                let v = col[d.index()];
-                (jt[(row, k)], jt[(row + 1, k)], jt[(row + 2, k)]) = (v.x, v.y, v.z);
-            }
-            row += 3;
-            if t.orientation.is_some() {
-                rotation_jacobian(figure, &data, t.link, &mut col);
-                for (k, d) in dofs.iter().enumerate() {
-                    let v = col[d.index()] * ORIENTATION_WEIGHT_M;
-                    (jt[(row, k)], jt[(row + 1, k)], jt[(row + 2, k)]) = (v.x, v.y, v.z);
-                }
-                row += 3;
-            }
-        }
+        targets_jacobian(figure, &data, targets, &dofs, &mut jt, &mut col);
         let mut jc = DMatrix::zeros(pushes.len(), n);
         let mut dc = DVector::zeros(pushes.len());
         for (r, p) in pushes.iter().enumerate() {
@@ -244,11 +223,7 @@ pub fn clear_posture(
 /// The targets' weighted residual (the goal IK's), and the largest position and orientation
 /// errors.
 fn residual(targets: &[IkTarget], data: &KinematicsData) -> (DVector<f64>, f64, f64) {
-    let rows: usize = targets
-        .iter()
-        .map(|t| if t.orientation.is_some() { 6 } else { 3 })
-        .sum();
-    let mut e = DVector::zeros(rows);
-    let (pos, ori) = crate::kinematics::ik::residuals(data, targets, &mut e);
+    let mut e = DVector::zeros(rows(targets));
+    let (pos, ori) = residuals(data, targets, &mut e);
     (e, pos, ori)
 }

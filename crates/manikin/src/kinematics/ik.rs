@@ -169,11 +169,24 @@ pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
 /// The targets' Jacobian over the active DOFs at the kinematics in `data` (orientation rows
 /// weighted as in the residual).
 fn jacobian(pb: &Problem, data: &KinematicsData, jac: &mut DMatrix<f64>, col: &mut [Vec3]) {
+    targets_jacobian(pb.figure, data, pb.targets, pb.active, jac, col);
+}
+
+/// The Jacobian of `targets` over `active` at the kinematics in `data`, into `jac` (the rows of
+/// [`residuals`], orientation weighted alike); `col` is scratch, one entry per DOF.
+pub(crate) fn targets_jacobian(
+    figure: &Figure,
+    data: &KinematicsData,
+    targets: &[IkTarget],
+    active: &[DofId],
+    jac: &mut DMatrix<f64>,
+    col: &mut [Vec3],
+) {
     let mut row = 0;
-    for t in pb.targets {
+    for t in targets {
         let p = data.world_point(t.link, t.point_local);
-        point_jacobian(pb.figure, data, t.link, p, col);
-        for (c, d) in pb.active.iter().enumerate() {
+        point_jacobian(figure, data, t.link, p, col);
+        for (c, d) in active.iter().enumerate() {
             let v = col[d.index()];
             jac[(row, c)] = v.x;
             jac[(row + 1, c)] = v.y;
@@ -181,9 +194,9 @@ fn jacobian(pb: &Problem, data: &KinematicsData, jac: &mut DMatrix<f64>, col: &m
         }
         row += 3;
         if t.orientation.is_some() {
-            rotation_jacobian(pb.figure, data, t.link, col);
+            rotation_jacobian(figure, data, t.link, col);
             let k = defaults::IK_ORIENTATION_WEIGHT_M;
-            for (c, d) in pb.active.iter().enumerate() {
+            for (c, d) in active.iter().enumerate() {
                 let v = col[d.index()] * k;
                 jac[(row, c)] = v.x;
                 jac[(row + 1, c)] = v.y;
@@ -194,7 +207,8 @@ fn jacobian(pb: &Problem, data: &KinematicsData, jac: &mut DMatrix<f64>, col: &m
     }
 }
 
-fn rows(targets: &[IkTarget]) -> usize {
+/// Rows of the targets' residual: 3 per target, 6 with an orientation.
+pub(crate) fn rows(targets: &[IkTarget]) -> usize {
     targets
         .iter()
         .map(|t| if t.orientation.is_some() { 6 } else { 3 })
