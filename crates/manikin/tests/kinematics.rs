@@ -107,7 +107,15 @@ fn ik_reaches_random_reachable_targets_within_limits() {
             attempts: 8,
             ..Default::default()
         };
-        let r = solve(&fig, &root, &rest, &targets, &opts, &mut |_| true);
+        let r = solve(
+            &fig,
+            &root,
+            &rest,
+            &targets,
+            &opts,
+            &mut |_| true,
+            &|_, _| 0.0,
+        );
         assert!(
             fig.limit_violations(&r.q).is_empty(),
             "trial {trial}: limits violated"
@@ -147,7 +155,7 @@ fn ik_reports_the_residual_of_an_unreachable_target() {
         attempts: 3,
         ..Default::default()
     };
-    let r = solve(&fig, &root, &rest, &[t], &opts, &mut |_| true);
+    let r = solve(&fig, &root, &rest, &[t], &opts, &mut |_| true, &|_, _| 0.0);
     assert!(!r.converged);
     // The arm reaches about 0.9 m from the root at most (spine, clavicle, arm, hand).
     assert!(
@@ -187,7 +195,15 @@ fn comfortable_ik_keeps_joints_away_from_their_limits() {
                 comfort,
                 ..Default::default()
             };
-            solve(&fig, &root, &rest, &targets, &opts, &mut |_| true)
+            solve(
+                &fig,
+                &root,
+                &rest,
+                &targets,
+                &opts,
+                &mut |_| true,
+                &|_, _| 0.0,
+            )
         };
         let (first, comfy) = (solve_with(false), solve_with(true));
         if !(first.accepted && comfy.accepted) {
@@ -238,4 +254,117 @@ fn no_posture_reaches_past_the_chain_reach() {
     }
     // Random postures come within a fifth of it; the bound is not loose by a body length.
     assert!(farthest > 0.8 * reach, "{farthest} of {reach}");
+}
+
+/// A DOF's discomfort is the share of its range in use (squared, halved) plus its limit term,
+/// and the slope it gives is its derivative: checked by finite differences at random angles of
+/// every DOF of the human; a joint of small range costs as much at a share of it as a large one
+/// at the same share (the lumbar spine's rotation at 5 degrees as the elbow at 75).
+#[test]
+fn discomfort_is_the_share_of_the_range_and_its_slope_its_derivative() {
+    use manikin::kinematics::ik::dof_discomfort;
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let rest = fig.posture("rest").expect("rest").q.clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for (i, dof) in fig.dofs().iter().enumerate() {
+        for _ in 0..20 {
+            let x = dof.lower_rad + rng.random::<f64>() * (dof.upper_rad - dof.lower_rad);
+            let (c, slope) = dof_discomfort(dof, x, rest[i]);
+            let h = 1e-6;
+            let fd = (dof_discomfort(dof, x + h, rest[i]).0
+                - dof_discomfort(dof, x - h, rest[i]).0)
+                / (2.0 * h);
+            assert!(c >= 0.0);
+            assert!(
+                (fd - slope).abs() <= 1e-4 * (1.0 + slope.abs()),
+                "{}: slope {slope} against {fd} at {x}",
+                dof.name
+            );
+        }
+        // Zero at neutral, growing each way.
+        let r = rest[i].clamp(dof.lower_rad, dof.upper_rad);
+        let at = |x: f64| dof_discomfort(dof, x, r).0;
+        if r - dof.lower_rad > 0.3 && dof.upper_rad - r > 0.3 {
+            assert!(at(r) < 1e-12 || (r - dof.lower_rad).min(dof.upper_rad - r) < 0.2);
+            assert!(
+                at(r + 0.2) > at(r + 0.1) && at(r - 0.2) > at(r - 0.1),
+                "{}",
+                dof.name
+            );
+        }
+    }
+    let by = |n: &str| fig.dof(fig.dof_by_name(n).expect("dof")).clone();
+    let (lumbar, elbow) = (by("lumbar_rotation"), by("elbow_r_flexion"));
+    let a = dof_discomfort(&lumbar, 5f64.to_radians(), 0.0).0;
+    let b = dof_discomfort(&elbow, 75f64.to_radians(), 0.0).0;
+    assert!((a - b).abs() < 1e-9 && a > 0.1, "{a} against {b}");
+}
+
+/// With an effort term (the squared utilizations of the default human's strength, a 12 kg load
+/// in the hand), the comfortable inverse kinematics holds the load with less effort than
+/// without it, on each of several reachable hand positions in front of the body.
+#[test]
+fn the_effort_term_finds_postures_that_hold_a_load_more_easily() {
+    use manikin::ids::DofId;
+    use manikin::model::Sex;
+    use manikin::strength::{required_torque, Load, StrengthModel};
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let model = StrengthModel::default_human(&fig, Sex::Male, 73.0, 1.741, 50.0);
+    let root = fig.standing_root(0.0, 0.0, 0.0).transform();
+    let rest = fig.posture("rest").expect("rest").q.clone();
+    let hand = fig.link_by_name("hand_r").expect("hand");
+    let load = [Load {
+        link: hand,
+        point_m: fig.link(hand).tip_m,
+        force_n: Vec3::new(0.0, 0.0, -12.0 * 9.81),
+    }];
+    let effort = |data: &KinematicsData, q: &[f64]| {
+        let mut tau = vec![0.0; fig.dof_count()];
+        required_torque(&fig, data, &load, &mut tau);
+        (0..fig.dof_count())
+            .filter_map(|i| model.utilization(DofId::from_index(i), q[i], tau[i]))
+            .map(|u| u * u)
+            .sum::<f64>()
+    };
+    let mut data = KinematicsData::new(&fig);
+    let mut lower = 0;
+    let places = [
+        Vec3::new(0.40, -0.20, 1.10),
+        Vec3::new(0.45, -0.25, 1.25),
+        Vec3::new(0.35, -0.15, 0.95),
+        Vec3::new(0.50, -0.20, 1.35),
+    ];
+    for (k, p) in places.iter().enumerate() {
+        let targets = [IkTarget {
+            link: hand,
+            point_local: fig.link(hand).tip_m,
+            position: *p,
+            orientation: None,
+        }];
+        let opts = IkOptions {
+            seed: k as u64,
+            attempts: 8,
+            comfort: true,
+            ..Default::default()
+        };
+        let plain = solve(
+            &fig,
+            &root,
+            &rest,
+            &targets,
+            &opts,
+            &mut |_| true,
+            &|_, _| 0.0,
+        );
+        let eased = solve(&fig, &root, &rest, &targets, &opts, &mut |_| true, &effort);
+        assert!(plain.converged && eased.converged, "place {k}");
+        let measure = |q: &[f64], data: &mut KinematicsData| {
+            forward_kinematics(&fig, &root, q, data);
+            effort(data, q)
+        };
+        let (a, b) = (measure(&plain.q, &mut data), measure(&eased.q, &mut data));
+        assert!(b <= a + 1e-9, "place {k}: effort {b} against {a}");
+        lower += (b < 0.9 * a) as usize;
+    }
+    assert!(lower >= 2, "{lower} of {} clearly easier", places.len());
 }

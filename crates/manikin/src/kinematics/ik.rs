@@ -130,6 +130,22 @@ struct Problem<'a> {
     opts: &'a IkOptions,
     /// Push away from the ends of the ranges while descending.
     push: bool,
+    /// The effort of holding a posture, added to its [`discomfort`] (see [`solve`]).
+    effort: &'a Effort<'a>,
+}
+
+/// The effort of holding the posture whose kinematics are given, with its joint angles: the
+/// caller's measure of how hard the posture is to hold (the strength model's, for a task), added
+/// to the [`discomfort`] when postures are compared and descended; `&|_, _| 0.0` for none.
+pub type Effort<'a> = dyn Fn(&KinematicsData, &[f64]) -> f64 + 'a;
+
+/// Step of the effort's finite-difference gradient in [`settle`] (rad).
+const EFFORT_STEP_RAD: f64 = 1e-4;
+
+/// A posture's [`discomfort`] plus its effort (`data`: scratch for its kinematics).
+fn cost_of(pb: &Problem, q: &[f64], data: &mut KinematicsData) -> f64 {
+    forward_kinematics(pb.figure, pb.root, q, data);
+    discomfort(pb.figure, q, pb.q_rest) + (pb.effort)(data, q)
 }
 
 /// Within this of a limit a joint counts as near it (rad; 10 degrees).
@@ -148,21 +164,43 @@ pub fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
     }
 }
 
-/// The discomfort of a posture: for each DOF, the square of how far into the last
-/// [`COMFORT_MARGIN_RAD`] of its range it is (as a share of the margin), plus a tenth of its
-/// squared distance from `q_rest` (rad²). Perceived discomfort of a joint grows towards the end
-/// of its range of motion (Kee & Karwowski 2001, Ergonomics 44(6):614-648); the distance from
-/// the task's own posture keeps the choice near what the task asks.
+/// Weight of the share of a joint's range in use in [`discomfort`], against its limit term.
+const RANGE_SHARE_WEIGHT: f64 = 0.5;
+
+/// One DOF's discomfort at `x` with neutral `r` (both rad), and its derivative: the square of
+/// how far into the last [`COMFORT_MARGIN_RAD`] of its range it is (as a share of the margin),
+/// plus [`RANGE_SHARE_WEIGHT`] times the square of the share of its range on that side of `r`
+/// that it uses. Perceived discomfort of a joint grows with the share of its range of motion in
+/// use and steeply towards the end (Kee & Karwowski 2001, "The boundary of the comfort zone",
+/// Ergonomics 44(6):614-648, figs. 2-7): a joint of small range (the lumbar spine's rotation,
+/// ten degrees each way) is as uncomfortable five degrees from neutral as the elbow is at
+/// seventy-five.
+pub fn dof_discomfort(dof: &crate::model::Dof, x: f64, r: f64) -> (f64, f64) {
+    let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
+    let push = limit_push(dof, x);
+    let into = push.abs() / m.max(1e-9);
+    let r = r.clamp(dof.lower_rad, dof.upper_rad);
+    let side = if x >= r {
+        dof.upper_rad - r
+    } else {
+        r - dof.lower_rad
+    }
+    .max(1e-3);
+    let share = (x - r) / side;
+    let cost = into * into + RANGE_SHARE_WEIGHT * share * share;
+    // d(into²)/dx = -2 push / m² (the push points away from the limit).
+    let slope = -2.0 * push / (m * m) + 2.0 * RANGE_SHARE_WEIGHT * share / side;
+    (cost, slope)
+}
+
+/// The discomfort of a posture: the sum of each DOF's [`dof_discomfort`] with the
+/// corresponding angle of `q_rest` (the task's own posture) as its neutral.
 pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
     figure
         .dofs()
         .iter()
         .zip(q.iter().zip(q_rest))
-        .map(|(dof, (x, r))| {
-            let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
-            let into = limit_push(dof, *x).abs() / m.max(1e-9);
-            into * into + 0.1 * (x - r) * (x - r)
-        })
+        .map(|(dof, (x, r))| dof_discomfort(dof, *x, *r).0)
         .sum()
 }
 
@@ -312,18 +350,34 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
     let mut e = DVector::zeros(rows);
     forward_kinematics(figure, pb.root, q, data);
     let mut res = residuals(data, pb.targets, &mut e);
-    let mut cost = discomfort(figure, q, pb.q_rest);
+    let mut cost = cost_of(pb, q, data);
     let mut step = COMFORT_STEP_RAD.0;
     let back = Problem { push: false, ..*pb };
+    let mut probe = q.to_vec();
     for _ in 0..COMFORT_STEPS {
-        forward_kinematics(figure, pb.root, q, data);
+        // The effort's gradient by forward differences, then the posture's own kinematics.
+        let mut slope = vec![0.0; n];
+        let base = {
+            forward_kinematics(figure, pb.root, q, data);
+            (pb.effort)(data, q)
+        };
+        if base != 0.0 {
+            probe.copy_from_slice(q);
+            for (c, d) in active.iter().enumerate() {
+                let i = d.index();
+                probe[i] = q[i] + EFFORT_STEP_RAD;
+                forward_kinematics(figure, pb.root, &probe, data);
+                slope[c] = ((pb.effort)(data, &probe) - base) / EFFORT_STEP_RAD;
+                probe[i] = q[i];
+            }
+            forward_kinematics(figure, pb.root, q, data);
+        }
         jacobian(pb, data, &mut jac, &mut col);
         let g = DVector::from_iterator(
             n,
-            active.iter().map(|d| {
-                let (i, dof) = (d.index(), figure.dof(*d));
-                let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
-                2.0 * limit_push(dof, q[i]) / (m * m) - 0.2 * (q[i] - pb.q_rest[i])
+            active.iter().zip(&slope).map(|(d, s)| {
+                let i = d.index();
+                -dof_discomfort(figure.dof(*d), q[i], pb.q_rest[i]).1 - s
             }),
         );
         let lambda = 0.1 * pb.opts.damping;
@@ -341,7 +395,7 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
             trial[i] = (q[i] + step * dir[c] / largest).clamp(dof.lower_rad, dof.upper_rad);
         }
         let r = descend(&back, &mut trial, data);
-        let c = discomfort(figure, &trial, pb.q_rest);
+        let c = cost_of(pb, &trial, data);
         if r.0 <= pb.opts.tolerance_m && r.1 <= pb.opts.tolerance_rad && c < cost {
             q.copy_from_slice(&trial);
             (cost, res) = (c, r);
@@ -357,9 +411,10 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
 
 /// Solves for joint angles that reach `targets`, starting from `q0`, within joint limits.
 /// `accept` is asked about every converged posture; the first it accepts is returned (with
-/// `opts.comfort`: every attempt runs, and the accepted one of least [`discomfort`] is
-/// returned). When none is accepted, the converged posture nearest `q0` is returned with
-/// `accepted = false`; when none converged, the attempt with the smallest residual.
+/// `opts.comfort`: every attempt runs, each converged posture is settled down its
+/// [`discomfort`] plus `effort` and the accepted one of least such cost is returned). When none
+/// is accepted, the converged posture nearest `q0` is returned with `accepted = false`; when
+/// none converged, the attempt with the smallest residual.
 pub fn solve(
     figure: &Figure,
     world_from_root: &Transform,
@@ -367,6 +422,7 @@ pub fn solve(
     targets: &[IkTarget],
     opts: &IkOptions,
     accept: &mut dyn FnMut(&[f64]) -> bool,
+    effort: &Effort,
 ) -> IkResult {
     let links: Vec<LinkId> = targets.iter().map(|t| t.link).collect();
     let active = opts
@@ -407,6 +463,7 @@ pub fn solve(
             active: &active,
             opts,
             push,
+            effort,
         };
         let (mut pos, mut ori) = descend(&problem, &mut q, &mut data);
         let mut converged = pos <= opts.tolerance_m && ori <= opts.tolerance_rad;
@@ -428,7 +485,7 @@ pub fn solve(
                 if !opts.comfort {
                     return result;
                 }
-                let cost = discomfort(figure, &result.q, &q0c);
+                let cost = cost_of(&problem, &result.q, &mut data);
                 if best_accepted.as_ref().is_none_or(|(c, _)| cost < *c) {
                     best_accepted = Some((cost, result.clone()));
                 }

@@ -14,6 +14,7 @@ use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
 use crate::scene::Scene;
+use crate::strength::{held_loads, required_torque, Load, StrengthModel, GRAVITY_M_S2};
 
 /// An end's inverse-kinematics problem and what the solver found.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,12 +36,14 @@ pub(super) struct Ends {
 
 /// The start and goal of `spec`: their postures and roots, then the start's targets solved with
 /// each held object allowed to touch its holder, the objects held where the start posture puts
-/// them, and the goal's targets solved with the held objects carried.
+/// them, and the goal's targets solved with the held objects carried; the effort of a posture
+/// is measured with `strength`'s capacities and the held objects' weights.
 pub(super) fn ends_of(
     ctx: &Ctx,
     spec: &TaskFile,
     figure: &Figure,
     scene: &Scene,
+    strength: &StrengthModel,
 ) -> Result<Ends, TaskError> {
     let mut start = end_of(ctx, "start", &spec.start, figure)?;
     let mut goal = end_of(ctx, "goal", &spec.goal, figure)?;
@@ -51,7 +54,13 @@ pub(super) fn ends_of(
         .filter(|c| c.is_finite() && *c >= 0.0 && *c < 0.5)
         .unwrap_or(0.0)
         .max(1e-3);
-    let how = Solving { seed, clearance };
+    let none = |_: &KinematicsData| Vec::new();
+    let how = Solving {
+        seed,
+        clearance,
+        strength,
+        loads: &none,
+    };
     let held_names = held_names(ctx, spec, figure, scene)?;
     let start_ik = if spec.start.targets.is_empty() {
         None
@@ -64,6 +73,26 @@ pub(super) fn ends_of(
         }
         let world = CollisionWorld::new(figure, &grasp_scene)
             .map_err(|e| ctx.invalid("scene", e.to_string()))?;
+        // The objects' weights act at their centres, where the scene has them, on their holders.
+        let picked: Vec<(LinkId, Vec3, f64)> = held_names
+            .iter()
+            .map(|(o, l)| {
+                let object = scene.object(*o);
+                (*l, object.world_from_object.translation, object.mass_kg)
+            })
+            .collect();
+        let loads = |data: &KinematicsData| {
+            picked
+                .iter()
+                .map(|(l, p, m)| Load {
+                    link: *l,
+                    point_m: data.world_from_link[l.index()]
+                        .inverse()
+                        .transform_point(*p),
+                    force_n: Vec3::new(0.0, 0.0, -m * GRAVITY_M_S2),
+                })
+                .collect()
+        };
         Some(solve_targets(
             ctx,
             "start",
@@ -71,7 +100,10 @@ pub(super) fn ends_of(
             figure,
             &world,
             &mut start,
-            how,
+            Solving {
+                loads: &loads,
+                ..how
+            },
         )?)
     };
     let mut data = KinematicsData::new(figure);
@@ -97,8 +129,18 @@ pub(super) fn ends_of(
     let goal_ik = if spec.goal.targets.is_empty() {
         None
     } else {
+        let carried = held_loads(&holds, scene);
         Some(solve_targets(
-            ctx, "goal", &spec.goal, figure, &world, &mut goal, how,
+            ctx,
+            "goal",
+            &spec.goal,
+            figure,
+            &world,
+            &mut goal,
+            Solving {
+                loads: &|_| carried.clone(),
+                ..how
+            },
         )?)
     };
     Ok(Ends {
@@ -151,12 +193,46 @@ fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, Tas
     })
 }
 
-/// How an end's targets are solved: the seed of the restarts, and the clearance a posture
-/// pushed clear of contacts keeps (m).
+/// How an end's targets are solved: the seed of the restarts, the clearance a posture pushed
+/// clear of contacts keeps (m), and the capacities and loads (for the kinematics given) that
+/// measure a posture's effort.
 #[derive(Clone, Copy)]
-struct Solving {
+struct Solving<'a> {
     seed: u64,
     clearance: f64,
+    strength: &'a StrengthModel,
+    loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
+}
+
+/// Weight of a posture's effort ([`effort`]) against its discomfort in the goal inverse
+/// kinematics.
+const EFFORT_WEIGHT: f64 = 2.0;
+
+/// The effort of holding the posture in `data` (angles `q`) with `loads`: the sum over the DOFs
+/// with strength data of the square of their utilization, the static torque the posture needs
+/// over the capacity at its angle. The report's section 11.4 names Lee et al.'s *available
+/// torque* heuristic (Lee, Wei, Zhao & Badler 1990, "Strength guided motion", Computer Graphics
+/// 24(4)): prefer the posture with the most torque in reserve; the square spreads the load over
+/// the joints rather than letting one carry it near its capacity.
+fn effort(
+    figure: &Figure,
+    strength: &StrengthModel,
+    data: &KinematicsData,
+    q: &[f64],
+    loads: &[Load],
+) -> f64 {
+    let mut tau = vec![0.0; figure.dof_count()];
+    required_torque(figure, data, loads, &mut tau);
+    figure
+        .dofs()
+        .iter()
+        .enumerate()
+        .filter_map(|(i, _)| {
+            let d = crate::ids::DofId::from_index(i);
+            strength.utilization(d, q[i], tau[i])
+        })
+        .map(|u| u * u)
+        .sum()
 }
 
 /// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
@@ -170,7 +246,12 @@ fn solve_targets(
     config: &mut Config,
     how: Solving,
 ) -> Result<EndIk, TaskError> {
-    let Solving { seed, clearance } = how;
+    let Solving {
+        seed,
+        clearance,
+        strength,
+        loads,
+    } = how;
     let mut targets = Vec::new();
     for (i, t) in end.targets.iter().enumerate() {
         let key = format!("{key}.targets[{i}]");
@@ -206,10 +287,21 @@ fn solve_targets(
         comfort: end.comfort,
         ..Default::default()
     };
-    let mut result = ik::solve(figure, &root_t, &config.q, &targets, &opts, &mut |q| {
-        forward_kinematics(figure, &root_t, q, &mut scratch);
-        world.contacts(figure, &scratch, 0.0).is_empty()
-    });
+    let effort = |data: &KinematicsData, q: &[f64]| {
+        EFFORT_WEIGHT * effort(figure, strength, data, q, &loads(data))
+    };
+    let mut result = ik::solve(
+        figure,
+        &root_t,
+        &config.q,
+        &targets,
+        &opts,
+        &mut |q| {
+            forward_kinematics(figure, &root_t, q, &mut scratch);
+            world.contacts(figure, &scratch, 0.0).is_empty()
+        },
+        &effort,
+    );
     // Reached, but in contact: pushed clear in the targets' null space, the touching links'
     // DOFs (the neck for the head, say) taking part.
     if result.converged && !result.accepted {

@@ -205,7 +205,8 @@ fn parse_error(text: &str, file: &str, e: &toml::de::Error) -> TaskError {
 fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result<Task, TaskError> {
     let (figure, body) = figure_of(ctx, &spec)?;
     let scene = validate::scene_of(ctx, &spec, &figure, base)?;
-    let ends = ends::ends_of(ctx, &spec, &figure, &scene)?;
+    let model = strength::model_of(ctx, &spec.strength, &figure, &body)?;
+    let ends = ends::ends_of(ctx, &spec, &figure, &scene, &model)?;
     let branches = branches_of(&spec, &figure);
     let name = spec
         .task
@@ -223,9 +224,9 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     settings.motion = motion_of(ctx, &spec.motion)?;
     let strength = strength::strength_of(
         ctx,
+        model,
         &spec.strength,
         &problem.figure,
-        &body,
         &problem.scene,
         &problem.holds,
     )?;

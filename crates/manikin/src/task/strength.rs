@@ -27,12 +27,12 @@ pub(super) struct StrengthOf {
     pub(super) projection: Vec<Projection>,
 }
 
-/// Validates `[strength]`.
+/// Validates `[strength]`, its capacities `model` already built ([`model_of`]).
 pub(super) fn strength_of(
     ctx: &Ctx,
+    model: StrengthModel,
     spec: &spec::StrengthSpec,
     figure: &Figure,
-    body: &BodyParameters,
     scene: &Scene,
     holds: &[Held],
 ) -> Result<StrengthOf, TaskError> {
@@ -44,7 +44,7 @@ pub(super) fn strength_of(
         ctx.non_negative(key, w)?;
     }
     Ok(StrengthOf {
-        model: model_of(ctx, spec, figure, body)?,
+        model,
         loads: loads_of(ctx, spec, figure, scene, holds)?,
         weights: StrengthWeights {
             enforce: spec.enforce,
@@ -58,7 +58,7 @@ pub(super) fn strength_of(
 
 /// The capacities: the default human's at `percentile`, with the task's `[[strength.capacity]]`
 /// curves in place of the DOF directions they name.
-fn model_of(
+pub(super) fn model_of(
     ctx: &Ctx,
     spec: &spec::StrengthSpec,
     figure: &Figure,

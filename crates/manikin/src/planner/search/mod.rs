@@ -255,6 +255,68 @@ pub type MakeWorkspace<'a, W> = dyn Fn() -> W + Sync + 'a;
 /// `l * (1 + rate(p))`. Rates are at least 0, so the straight-line heuristic stays admissible.
 pub type Rate<'a> = dyn FnMut(&[f64]) -> f64 + 'a;
 
+/// The node a search aims for: the one nearest `goal`, or, where that is blocked and the goal
+/// lies between nodes on some axes (an axis whose start and goal are nearly equal has only the
+/// start on a node, [`Axis::through`]), the free corner of the goal's cell nearest the goal:
+/// the path joins the goal from it, and the caller's repair checks that join. A goal a few
+/// millimetres clear of an obstacle is not lost because its nearest node, up to half a step
+/// away on each such axis, touches it.
+fn goal_node<W: Send>(lat: &mut Lattice<W>, axes: &[Axis], goal: &[f64]) -> Vec<usize> {
+    let nearest: Vec<usize> = axes.iter().zip(goal).map(|(a, x)| a.nearest(*x)).collect();
+    if lat.is_free(&nearest) {
+        return nearest;
+    }
+    // Each axis's nodes on either side of the goal (one where the goal is on a node).
+    let sides: Vec<Vec<usize>> = axes
+        .iter()
+        .zip(goal)
+        .zip(&nearest)
+        .map(|((a, x), n)| {
+            let off = a.diff(a.value(*n), *x);
+            if off.abs() <= 1e-9 || a.nodes < 2 {
+                return vec![*n];
+            }
+            let other = if off > 0.0 {
+                (*n + 1 < a.nodes || a.periodic()).then(|| (*n + 1) % a.nodes)
+            } else {
+                (*n > 0 || a.periodic()).then(|| (*n + a.nodes - 1) % a.nodes)
+            };
+            std::iter::once(*n).chain(other).collect()
+        })
+        .collect();
+    let mut corners: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut pick = vec![0usize; axes.len()];
+    loop {
+        let c: Vec<usize> = pick.iter().zip(&sides).map(|(k, v)| v[*k]).collect();
+        let d: f64 = axes
+            .iter()
+            .zip(goal)
+            .zip(&c)
+            .map(|((a, x), i)| (a.weight * a.diff(*x, a.value(*i))).powi(2))
+            .sum();
+        corners.push((d, c));
+        // The next combination, odometer-wise.
+        let mut k = 0;
+        while k < pick.len() {
+            pick[k] += 1;
+            if pick[k] < sides[k].len() {
+                break;
+            }
+            pick[k] = 0;
+            k += 1;
+        }
+        if k == pick.len() {
+            break;
+        }
+    }
+    corners.sort_by(|a, b| a.0.total_cmp(&b.0));
+    corners
+        .into_iter()
+        .map(|(_, c)| c)
+        .find(|c| *c != nearest && lat.is_free(c))
+        .unwrap_or(nearest)
+}
+
 /// Searches the lattice of `axes` from `start` to `goal` (axis values; they need not lie on
 /// nodes). `free` says whether the point at given axis values is free, with a scratch made by
 /// `workspace` (one for the search's own thread, one per batch for each worker); `rate` adds cost (see
@@ -283,7 +345,7 @@ pub fn search<W: Send>(
         return (r, lat.stats);
     }
     let s: Vec<usize> = axes.iter().zip(start).map(|(a, x)| a.nearest(*x)).collect();
-    let g: Vec<usize> = axes.iter().zip(goal).map(|(a, x)| a.nearest(*x)).collect();
+    let g = goal_node(&mut lat, axes, goal);
     const MAX_REPAIRS: usize = 64;
     for _ in 0..MAX_REPAIRS {
         if !lat.is_free(&s) {
@@ -488,6 +550,49 @@ mod tests {
             Limits::NONE,
         );
         assert_eq!(r, Err(SearchFailure::StartBlocked));
+    }
+
+    /// A goal between nodes whose nearest node is blocked (an obstacle just past the goal) is
+    /// reached from the free corner of its cell: the path ends at the exact goal and never
+    /// enters the blocked part. With that corner blocked too, the goal is reported blocked.
+    #[test]
+    fn a_goal_between_nodes_is_joined_from_a_free_corner() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.1, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.1, 1.0),
+        ];
+        // Free below x = 0.67: the goal at x = 0.66 is free, its nearest node (0.7) is not;
+        // the node on its other side (0.6) is.
+        let free = |p: &[f64]| p[0] < 0.67;
+        for mode in [SearchMode::Regions, SearchMode::Grid] {
+            let (r, _) = search(
+                &axes,
+                &[0.1, 0.1],
+                &[0.66, 0.1],
+                mode,
+                &|_: &mut (), p| free(p),
+                &|| (),
+                &mut |_| 0.0,
+                &mut |_| None,
+                Limits::NONE,
+            );
+            let path = r.expect("joined from the node at 0.6");
+            assert_eq!(path.last().map(|p| p[0]), Some(0.66), "{mode:?}");
+            let dense = densify(&axes, &path, &[0.01, 0.01]);
+            assert!(dense.iter().all(|p| free(p)), "{mode:?}: {path:?}");
+        }
+        let (r, _) = search(
+            &axes,
+            &[0.1, 0.1],
+            &[0.66, 0.1],
+            SearchMode::Regions,
+            &|_: &mut (), p: &[f64]| p[0] < 0.55,
+            &|| (),
+            &mut |_| 0.0,
+            &mut |_| None,
+            Limits::NONE,
+        );
+        assert_eq!(r, Err(SearchFailure::GoalBlocked));
     }
 
     #[test]
