@@ -1,5 +1,6 @@
 """Strength in the plan (report section 11; DESIGN 9), end to end through ``manikin plan``:
-a small, weak figure lifting loads on ``examples/shelf-lift.toml``. The distance-only plan goes
+a small, weak figure lifting loads on the shelf-lift of report Fig. 16
+(``crates/manikin/tests/data/shelf-lift-strength.toml``, the example as it first was). The distance-only plan goes
 over the figure's strength; the enforced plan stays within it at every frame and is still
 verified collision-free by coal from the GLB; a load nobody can hold ends with the
 strength-infeasible status naming the DOF; a comfort weight lowers the mean utilization.
@@ -26,7 +27,8 @@ from manikin import exitcodes
 from .conftest import EXAMPLES, run_cli
 from .test_plan_e2e import verify_glb
 
-SHELF = str(EXAMPLES / "shelf-lift.toml")
+SHELF_TASK = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/shelf-lift-strength.toml"
+SHELF = str(SHELF_TASK)
 # A 5th-percentile-strength woman of 1.60 m and 52 kg, a 2 kg box in each hand.
 WEAK_FIGURE = [
     "figure.sex=female",
@@ -52,11 +54,12 @@ peak_nm = 1.0
 
 
 def _weak_wrist_task(folder: Path) -> str:
-    """``shelf-lift.toml`` with the weak left wrist, written into ``folder``."""
-    text = (EXAMPLES / "shelf-lift.toml").read_text()
+    """The shelf-lift task with the weak left wrist, written into ``folder``."""
+    text = SHELF_TASK.read_text()
     mesh = EXAMPLES / "meshes" / "chest.obj"
-    assert 'file = "meshes/chest.obj"' in text
-    text = text.replace('file = "meshes/chest.obj"', f"file = {json.dumps(str(mesh))}")
+    relative = 'file = "../../../../examples/meshes/chest.obj"'
+    assert relative in text
+    text = text.replace(relative, f"file = {json.dumps(str(mesh))}")
     path = folder / "shelf-lift-weak-wrist.toml"
     path.write_text(text + WEAK_WRIST)
     return str(path)
