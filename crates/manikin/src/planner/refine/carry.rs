@@ -10,7 +10,9 @@
 //! attitude; the still hands stay. The figure follows its hands by damped least squares from
 //! the posture before, the trunk weighted less than the arms, the other DOFs pulled towards the
 //! straight line from the start posture to the goal's and away from the ends of their ranges.
-//! A route is kept only when every posture and every step between is free under the
+//! Where that bends a joint near a limit on the way, the route is followed once more with each
+//! hand's orientation let stray up to [`ORIENTATION_SLACK_RAD`] from the even turn, and the
+//! following that spends less time near the limits is kept. A route is kept only when every posture and every step between is free under the
 //! refinement's rule (the margin, and no DOF's utilization over the played peak).
 
 use nalgebra::{DMatrix, DVector};
@@ -18,7 +20,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::super::problem::Problem;
-use super::super::quality::hand_links;
+use super::super::quality::{hand_links, NEAR_LIMIT_RAD};
 use super::Checker;
 use crate::cspace::Config;
 use crate::geometry::{Quat, Vec3};
@@ -94,6 +96,11 @@ const STILL_M: f64 = 0.01;
 const TOLERANCE: (f64, f64) = (2e-3, 2e-2);
 /// Weight of orientation in the least-squares rows (m per rad), as the goal IK's.
 const ORIENTATION_WEIGHT_M: f64 = crate::defaults::IK_ORIENTATION_WEIGHT_M;
+
+/// How far a hand's orientation may stray from its even turn on the second following of a route
+/// (rad; 5 degrees): a person carrying a load lets it turn a little rather than bend a wrist
+/// to the end of its range. Kept only where it spends less time near the joints' limits.
+const ORIENTATION_SLACK_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// One hand's route: its polyline of tip points and its start and goal orientation.
 struct HandRoute {
@@ -205,12 +212,44 @@ pub(super) fn route(
         let routes: Vec<HandRoute> = (0..hands.len())
             .map(|h| lead.hand_route(h, &profile))
             .collect();
-        if let Some(path) = follow(checker, &lead.arms, &routes, start, goal, &mut data) {
+        if let Some(path) = follow(checker, &lead.arms, 0.0, &routes, start, goal, &mut data) {
+            // Followed again with the hands' orientation let stray a little, kept if it spends
+            // less time near the limits.
+            let near = near_limit_postures(fig, &dofs, &path);
+            if near > 0 {
+                let slack = ORIENTATION_SLACK_RAD;
+                if let Some(other) =
+                    follow(checker, &lead.arms, slack, &routes, start, goal, &mut data)
+                {
+                    if near_limit_postures(fig, &dofs, &other) < near {
+                        return Some((largest, other));
+                    }
+                }
+            }
             return Some((largest, path));
         }
         pad += PAD_M;
     }
     None
+}
+
+/// How many postures of `path` have one of `dofs` within [`NEAR_LIMIT_RAD`] of a limit that it
+/// is not within at the start or the goal (the time the route itself spends there).
+fn near_limit_postures(fig: &crate::model::Figure, dofs: &[DofId], path: &[Config]) -> usize {
+    let near = |d: &DofId, c: &Config| {
+        let (dof, q) = (fig.dof(*d), c.q[d.index()]);
+        q - dof.lower_rad < NEAR_LIMIT_RAD || dof.upper_rad - q < NEAR_LIMIT_RAD
+    };
+    let (Some(first), Some(last)) = (path.first(), path.last()) else {
+        return 0;
+    };
+    let ends: Vec<bool> = dofs
+        .iter()
+        .map(|d| near(d, first) || near(d, last))
+        .collect();
+    path.iter()
+        .filter(|c| dofs.iter().zip(&ends).any(|(d, e)| !e && near(d, c)))
+        .count()
 }
 
 /// Draw-backs tried at each share of the way: steps of this (m) ...
@@ -266,7 +305,7 @@ impl Lead<'_> {
                 (self.hands[h], self.point(h, f, d), qa.slerp(qb, f))
             })
             .collect();
-        track(&self.arms, STYLES[0], from, &line, &targets, data)
+        track(&self.arms, STYLES[0], 0.0, from, &line, &targets, data)
     }
 
     /// For each of the `n + 1` shares of the way, the least free draw-back: `(f, d)`. `None`
@@ -386,6 +425,7 @@ fn taut(least: &[(f64, f64)], pad: f64) -> Vec<(f64, f64)> {
 fn follow(
     checker: &Checker,
     arms: &Arms,
+    slack: f64,
     routes: &[HandRoute],
     start: &Config,
     goal: &Config,
@@ -411,7 +451,7 @@ fn follow(
         let prev = &path[path.len() - 1];
         let free = |t: &Config| checker.free(t) && checker.segment_free(prev, t);
         let c_next = STYLES.iter().find_map(|style| {
-            let t = track(arms, *style, &c, &line, &targets, data)?;
+            let t = track(arms, *style, slack, &c, &line, &targets, data)?;
             free(&t).then_some(t)
         });
         // Failing those, the posture before nudged at random (seeded) and followed back to the
@@ -420,7 +460,7 @@ fn follow(
             Some(t) => t,
             None => (0..NUDGES).find_map(|_| {
                 let seed = nudged(arms, &c, &mut rng);
-                let t = track(arms, STYLES[0], &seed, &line, &targets, data)?;
+                let t = track(arms, STYLES[0], slack, &seed, &line, &targets, data)?;
                 free(&t).then_some(t)
             })?,
         };
@@ -433,12 +473,14 @@ fn follow(
     Some(path)
 }
 
-/// Damped-least-squares steps from `from` until the hands reach `targets` (tip point and
-/// orientation), the DOFs not needed for them pulled towards `line`; the other DOFs and the
-/// root as in `line`. `None` when the targets are not reached within the steps.
+/// Damped-least-squares steps from `from` until the hands reach `targets` (tip point, and
+/// orientation to within `slack` rad: inside it the orientation rows drop out, beyond it only
+/// the excess is corrected), the DOFs not needed for them pulled towards `line`; the other DOFs
+/// and the root as in `line`. `None` when the targets are not reached within the steps.
 fn track(
     arms: &Arms,
     style: Style,
+    slack: f64,
     from: &Config,
     line: &Config,
     targets: &[(LinkId, Vec3, Quat)],
@@ -471,6 +513,14 @@ fn track(
             }
             let w = r.to_scaled_axis();
             (pos, ori) = (pos.max(dp.length()), ori.max(w.length()));
+            // Within the slack the orientation is free (its rows drop out, so the pulls may turn
+            // it); beyond, only the excess is corrected.
+            let within = w.length() <= slack;
+            let w = if within {
+                Vec3::ZERO
+            } else {
+                w * ((w.length() - slack) / w.length())
+            };
             let w = w * ORIENTATION_WEIGHT_M;
             for (i, v) in [dp.x, dp.y, dp.z, w.x, w.y, w.z].into_iter().enumerate() {
                 e[6 * h + i] = v;
@@ -481,8 +531,9 @@ fn track(
                 (jac[(6 * h, k)], jac[(6 * h + 1, k)], jac[(6 * h + 2, k)]) = (v.x, v.y, v.z);
             }
             rotation_jacobian(fig, data, *l, &mut col);
+            let kw = if within { 0.0 } else { ORIENTATION_WEIGHT_M };
             for (k, d) in dofs.iter().enumerate() {
-                let v = col[d.index()] * ORIENTATION_WEIGHT_M;
+                let v = col[d.index()] * kw;
                 (
                     jac[(6 * h + 3, k)],
                     jac[(6 * h + 4, k)],
@@ -497,7 +548,7 @@ fn track(
                 style.line_pull * (line.q[i] - c.q[i]) + 1.0 * limit_push(fig.dof(*d), c.q[i])
             }),
         );
-        if step > 0 && pos <= TOLERANCE.0 && ori <= TOLERANCE.1 {
+        if step > 0 && pos <= TOLERANCE.0 && ori <= TOLERANCE.1 + slack {
             return Some(c);
         }
         // Weighted least squares: the trunk's columns scaled by its weight, and every DOF's by
