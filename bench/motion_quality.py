@@ -8,7 +8,8 @@ speed, peak joint speed, speed at the first and last frame (share of the peak), 
 moving time with two or more limbs moving, the share of the time with a moving joint within
 5 degrees of a limit (and without the DOFs that are near a limit at the start or the goal: the
 time the path itself spends there), spectral arc length (SPARC) of the whole-body joint speed, each held
-object's largest tilt, the refinement's pull-back draw-back and the peak strength utilization. The figures are also written to ``bench/out/motion_quality.json``.
+object's largest tilt, the refinement's pull-back draw-back and the peak strength utilization.
+The figures are also written to ``bench/out/motion_quality.json``.
 Nothing is asserted here: benchmarks report, tests check.
 """
 

@@ -232,6 +232,15 @@ def _print_plan(console: Console, task: Task, result: PlanResult, out: str) -> N
     console.print(
         f"time: computation {tm['compute_s']:.2f} s, playback and verification {tm['playback_s']:.2f} s"
     )
+    schemes = st.get("schemes") or []
+    if schemes:
+        # Regrouping (report section 13): the task's grouping found no path; these were tried.
+        console.print(f"grouping schemes tried: {len(schemes)}")
+        for i, sc in enumerate(schemes, 1):
+            groups = "; ".join(f"{_t(n)}: {', '.join(_t(d) for d in dofs)}" for n, dofs in sc["groups"])
+            why = f": {_t(sc['message'])}" if sc["message"] else ""
+            console.print(f"  {i}. {' -> '.join(_t(b) for b in sc['order'])} ({sc['status']}{why})")
+            console.print(f"     groups: {groups}", highlight=False)
     if result.solved:
         n = result.q.shape[0]
         console.print(

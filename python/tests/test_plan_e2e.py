@@ -351,6 +351,32 @@ def test_python_api_plans_and_saves(tmp_path: Path) -> None:
     assert (tmp_path / "api" / "motion.json").read_text() == result.motion_json()
 
 
+def test_a_reach_under_a_bar_is_regrouped_and_plans(tmp_path: Path) -> None:
+    """Regrouping (report section 13): the task's grouping finds no path, the other branch order
+    a motion that fails the final check; the elbow's and the wrist's groups merged, it plans.
+    motion.json lists each scheme tried, in order, with how it ended; coal finds the motion
+    free at every frame and between."""
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/bin-under-bar.toml"
+    r = run_cli("plan", str(task), "-o", str(tmp_path / "bar"))
+    assert r.code == 0, (r.code, r.err)
+    assert "grouping schemes tried: 3" in r.out
+    motion = json.loads((tmp_path / "bar" / "motion.json").read_text())
+    schemes = motion["statistics"]["schemes"]
+    assert [s["status"] for s in schemes] == ["no_path", "not_verified", "solved"], schemes
+    assert "arm_r.3" in schemes[0]["message"] and "disconnected" in schemes[0]["message"]
+    assert schemes[1]["order"] == ["arm_r", "torso"] and "crossbar" in schemes[1]["message"]
+    merged = dict((n, d) for n, d in schemes[2]["groups"])
+    elbow_and_wrist = ["elbow_r_flexion", "forearm_r_pronation", "wrist_r_flexion", "wrist_r_deviation"]
+    assert merged["arm_r.3"] == elbow_and_wrist
+    assert "arm_r.4" not in merged and all(s["cells_evaluated"] > 0 for s in schemes)
+    # The motion is the solving scheme's: its groups are the ones planned.
+    arm = [g["name"] for g in motion["statistics"]["groups"] if g["name"].startswith("arm_r")]
+    assert arm[-1] == "arm_r.3"
+    assert motion["verification"]["verified"] is True
+    result = verify_glb(tmp_path / "bar" / "motion.glb")
+    assert result["contacts"] == [], result["contacts"][:5]
+
+
 def test_a_goal_that_touches_a_rail_is_pushed_clear_and_plans(tmp_path: Path) -> None:
     """A reach under a rail at shoulder height: every goal posture the solver finds touches the
     rail with the head; pushed clear by the neck and the trunk, it plans, and coal finds the

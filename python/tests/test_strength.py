@@ -1,9 +1,10 @@
 """Strength in the plan (report section 11; DESIGN 9), end to end through ``manikin plan``:
 a small, weak figure lifting loads on the shelf-lift of report Fig. 16
-(``crates/manikin/tests/data/shelf-lift-strength.toml``, the example as it first was). The distance-only plan goes
-over the figure's strength; the enforced plan stays within it at every frame and is still
-verified collision-free by coal from the GLB; a load nobody can hold ends with the
-strength-infeasible status naming the DOF; a comfort weight lowers the mean utilization.
+(``crates/manikin/tests/data/shelf-lift-strength.toml``, the example as it first was). The
+distance-only plan goes over the figure's strength; the enforced plan stays within it at every
+frame and is still verified collision-free by coal from the GLB; a load nobody can hold ends
+with the strength-infeasible status naming the DOF; a comfort weight lowers the mean
+utilization.
 
 With shoulder flexion capacity falling with elevation (the gymnast set's angle curve), this
 figure's lift is limited by the goal itself (boxes on the shelf, arms raised): any load that

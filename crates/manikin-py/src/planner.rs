@@ -62,13 +62,7 @@ impl PlanResult {
     /// `"solved"`, `"no_path"`, `"budget_exhausted"`, `"cancelled"` or `"strength_infeasible"`.
     #[getter]
     fn status(&self) -> &'static str {
-        match self.inner.status {
-            PlanStatus::Solved => "solved",
-            PlanStatus::NoPath { .. } => "no_path",
-            PlanStatus::BudgetExhausted { .. } => "budget_exhausted",
-            PlanStatus::Cancelled { .. } => "cancelled",
-            PlanStatus::StrengthInfeasible { .. } => "strength_infeasible",
-        }
+        self.inner.status.name()
     }
 
     /// The DOF strength enforcement found over capacity (`None` unless strength-infeasible).
@@ -83,13 +77,7 @@ impl PlanResult {
     /// Why there is no path (`None` when solved).
     #[getter]
     fn message(&self) -> Option<String> {
-        match &self.inner.status {
-            PlanStatus::Solved => None,
-            PlanStatus::NoPath { message, .. }
-            | PlanStatus::BudgetExhausted { message, .. }
-            | PlanStatus::Cancelled { message, .. }
-            | PlanStatus::StrengthInfeasible { message, .. } => Some(message.clone()),
-        }
+        self.inner.status.message().map(str::to_string)
     }
 
     /// The group that found no path (`None` when solved).

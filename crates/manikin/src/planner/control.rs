@@ -11,7 +11,10 @@
 //! Deviation from the listing: the report's loops ("while i < n") skip the last group; we plan
 //! every group (DESIGN 7).
 //!
-//! Entry points: [`plan`], [`plan_with`], [`freeangles`], [`LOOKAHEAD_LADDER`].
+//! When the task's grouping finds no path, other orders of its branches are tried
+//! ([`plan_with`], regrouping).
+//!
+//! Entry points: [`plan`], [`plan_with`], [`freeangles`], [`LOOKAHEAD_LADDER`], [`MAX_SCHEMES`].
 
 use std::time::{Duration, Instant};
 
@@ -20,13 +23,13 @@ use super::planar::{plan_planar, PlanarProblem};
 use super::playback;
 use super::problem::Problem;
 use super::refine;
-use super::result::{PlanResult, PlanStats, PlanStatus, Progress};
+use super::result::{PlanResult, PlanStats, PlanStatus, Progress, SchemeTry};
 use super::search::{Limits, SearchFailure, SearchStats};
 use super::sequential::{plan_branch, stage_stats, BranchFailure, BranchTry};
 use super::settings::Settings;
 use super::stage::Stage;
 use crate::cspace::{Branch, Config};
-use crate::ids::{DofId, GroupId, LinkId};
+use crate::ids::{BranchId, DofId, GroupId, LinkId};
 
 /// The look-ahead weights a branch is tried with, in turn, when one of its groups finds no path:
 /// first none (the report's rule: distal links ignored), then steering away from paths that leave
@@ -366,8 +369,254 @@ fn totals(stats: &mut PlanStats, problem: &Problem, root_moves: bool) {
         + if root_moves { 3 } else { 0 };
 }
 
+/// Most grouping schemes one plan tries, the task's own first ([`plan_with`]).
+pub const MAX_SCHEMES: usize = 6;
+
 /// [`plan`], reporting each stage to `progress` as it starts and ends.
+///
+/// Regrouping (report section 13, DESIGN 13): when the task's own grouping ends with no path
+/// because a group's start or goal is blocked or its free space disconnected (the earlier
+/// groups' paths, or the later groups still at their start, leave it no way), the plan is tried
+/// again with the planned branches in other orders, up to [`MAX_SCHEMES`] schemes in all: first
+/// those that plan the failing branch later (a trunk that must lean once the head has ducked),
+/// then the others, each order in the sequence of the task's. Each scheme plans from scratch
+/// under the same work budgets; the first that solves with a motion that passes the final exact
+/// check is kept (a task's own scheme whose motion fails that check is regrouped too), and a
+/// failure that regrouping cannot help (a budget, strength, a cancel) ends the plan. `PlanStats::schemes` records every
+/// scheme tried and how it ended; when none solves, the task's own scheme's failure is returned.
 pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
+    let first = plan_scheme(problem, settings, progress);
+    let failing = match regroupable(problem, &first) {
+        Some(f) => f,
+        None if unverified(&first) && problem.grouping.order.len() > 1 => None,
+        None => return first,
+    };
+    let mut schemes = vec![scheme_try(problem, &first)];
+    for p in other_schemes(problem, failing)
+        .into_iter()
+        .take(MAX_SCHEMES - 1)
+    {
+        let mut r = plan_scheme(&p, settings, progress);
+        schemes.push(scheme_try(&p, &r));
+        let solved = matches!(r.status, PlanStatus::Solved);
+        if (solved && !unverified(&r)) || (!solved && regroupable(&p, &r).is_none()) {
+            r.stats.schemes = schemes;
+            return r;
+        }
+    }
+    let mut r = first;
+    r.stats.schemes = schemes;
+    r
+}
+
+/// The schemes tried after the task's own: the other orders of its branches, two at most (the
+/// failing group's branch later first), then the failing group's branch regrouped with the
+/// task's order ([`regrouped`]), then the rest of the orders.
+fn other_schemes(problem: &Problem, failing: Option<GroupId>) -> Vec<Problem> {
+    let grouping = &problem.grouping;
+    let branch = failing.map(|g| grouping.group(g).branch);
+    let reorder = |order: Vec<BranchId>| {
+        let mut p = problem.clone();
+        p.grouping.order = order;
+        p
+    };
+    let mut orders = other_orders(&grouping.order, branch).into_iter();
+    let mut out: Vec<Problem> = orders.by_ref().take(2).map(reorder).collect();
+    if let Some(g) = failing {
+        out.extend(regrouped(problem, g));
+    }
+    out.extend(orders.map(reorder));
+    out
+}
+
+/// `problem` with the failing group `g`'s branch grouped otherwise, the DOFs and their order
+/// kept: `g` merged with the group after it (or, that being too large, given its first DOF),
+/// then `g` merged with the group before it (or given its last DOF). A group split from the
+/// DOFs that must move with it (a lumbar spine that cannot lean far enough without the thoracic
+/// spine's share, an elbow that needs the wrist to clear a bar) then plans them together.
+fn regrouped(problem: &Problem, g: GroupId) -> Vec<Problem> {
+    let grouping = &problem.grouping;
+    let fig = &problem.figure;
+    let branch = grouping.group(g).branch;
+    let names = |gid: &GroupId| -> Vec<String> {
+        grouping
+            .group(*gid)
+            .dofs
+            .iter()
+            .map(|d| fig.dof(*d).name.clone())
+            .collect()
+    };
+    let groups: Vec<Vec<String>> = grouping.branches[branch.index()]
+        .groups
+        .iter()
+        .map(names)
+        .collect();
+    let Some(k) = grouping.branches[branch.index()]
+        .groups
+        .iter()
+        .position(|x| *x == g)
+    else {
+        return Vec::new();
+    };
+    let max = crate::cspace::MAX_GROUP_DOFS;
+    // Joins groups `a` and `a + 1`, or moves one DOF across their boundary into the smaller.
+    let join = |a: usize, into_first: bool| -> Option<Vec<Vec<String>>> {
+        let (x, y) = (groups.get(a)?, groups.get(a + 1)?);
+        let mut out = groups.clone();
+        if x.len() + y.len() <= max {
+            out[a] = x.iter().chain(y).cloned().collect();
+            out.remove(a + 1);
+        } else if into_first && x.len() < max {
+            let moved = out[a + 1].remove(0);
+            out[a].push(moved);
+        } else if !into_first && y.len() < max {
+            let last = out[a].pop()?;
+            out[a + 1].insert(0, last);
+        } else {
+            return None;
+        }
+        Some(out)
+    };
+    let variants = [join(k, true), k.checked_sub(1).and_then(|a| join(a, false))];
+    let specs_of = |groups: &Vec<Vec<String>>| -> Vec<crate::cspace::BranchSpec> {
+        grouping
+            .branches
+            .iter()
+            .enumerate()
+            .map(|(bi, b)| crate::cspace::BranchSpec {
+                name: b.name.clone(),
+                groups: if bi == branch.index() {
+                    groups.clone()
+                } else {
+                    b.groups.iter().map(names).collect()
+                },
+            })
+            .collect()
+    };
+    let order: Vec<String> = grouping
+        .order
+        .iter()
+        .map(|b| grouping.branches[b.index()].name.clone())
+        .collect();
+    variants
+        .into_iter()
+        .flatten()
+        .filter_map(|v| {
+            problem
+                .clone()
+                .with_grouping(&specs_of(&v), Some(&order))
+                .ok()
+        })
+        .collect()
+}
+
+/// Whether `result` solved but its motion failed the final exact check (a path the search
+/// accepted cuts a corner between its cells).
+fn unverified(result: &PlanResult) -> bool {
+    matches!(result.status, PlanStatus::Solved)
+        && result.motion.as_ref().is_some_and(|m| !m.verified)
+}
+
+/// The group that failed (when it is a planned group), when `result` is a failure another
+/// grouping scheme may avoid (a start or goal blocked, or a disconnected space).
+fn regroupable(problem: &Problem, result: &PlanResult) -> Option<Option<GroupId>> {
+    let PlanStatus::NoPath { group, reason, .. } = &result.status else {
+        return None;
+    };
+    let helps = matches!(
+        reason,
+        SearchFailure::StartBlocked | SearchFailure::GoalBlocked | SearchFailure::Disconnected
+    );
+    if !helps {
+        return None;
+    }
+    let g = (0..problem.grouping.groups.len())
+        .map(GroupId::from_index)
+        .find(|g| &problem.grouping.group(*g).name == group);
+    (g.is_some() || problem.grouping.order.len() > 1).then_some(g)
+}
+
+/// The orders of `order` other than itself, those with `failing` (if known) later first, each
+/// rank in the sequence of permutations of `order` (lexicographic by position in it).
+fn other_orders(order: &[BranchId], failing: Option<BranchId>) -> Vec<Vec<BranchId>> {
+    let n = order.len();
+    let mut perms: Vec<Vec<usize>> = vec![Vec::new()];
+    for _ in 0..n {
+        perms = perms
+            .into_iter()
+            .flat_map(|p| {
+                (0..n)
+                    .filter(|i| !p.contains(i))
+                    .map(|i| {
+                        let mut q = p.clone();
+                        q.push(i);
+                        q
+                    })
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+    }
+    let at = failing.and_then(|f| order.iter().position(|b| *b == f));
+    let mut out: Vec<(usize, Vec<usize>)> = perms
+        .into_iter()
+        .filter(|p| p.iter().enumerate().any(|(k, i)| k != *i))
+        .map(|p| {
+            let rank = at.map_or(0, |at| n - p.iter().position(|i| *i == at).unwrap_or(0));
+            (rank, p)
+        })
+        .collect();
+    // Stable: the failing branch latest first, each rank in lexicographic order.
+    out.sort_by_key(|(rank, _)| *rank);
+    out.into_iter()
+        .map(|(_, p)| p.into_iter().map(|i| order[i]).collect())
+        .collect()
+}
+
+/// What [`PlanStats::schemes`] records of a scheme's `result`.
+fn scheme_try(problem: &Problem, result: &PlanResult) -> SchemeTry {
+    let grouping = &problem.grouping;
+    SchemeTry {
+        order: grouping
+            .order
+            .iter()
+            .map(|b| grouping.branches[b.index()].name.clone())
+            .collect(),
+        groups: grouping
+            .planned_groups()
+            .iter()
+            .map(|g| {
+                let g = grouping.group(*g);
+                let dofs = g.dofs.iter().map(|d| problem.figure.dof(*d).name.clone());
+                (g.name.clone(), dofs.collect())
+            })
+            .collect(),
+        status: if unverified(result) {
+            "not_verified".to_string()
+        } else {
+            result.status.name().to_string()
+        },
+        message: match result
+            .motion
+            .as_ref()
+            .and_then(|m| m.first_contact.as_ref())
+        {
+            Some((at, what)) if unverified(result) => {
+                format!("the motion failed the final exact check at frame {at:.1}: {what}")
+            }
+            _ => result.status.message().unwrap_or_default().to_string(),
+        },
+        cells_evaluated: result
+            .stats
+            .planar
+            .iter()
+            .chain(&result.stats.groups)
+            .map(|s| s.cells_evaluated)
+            .sum(),
+    }
+}
+
+/// One grouping scheme's plan: the Control algorithm with `problem`'s grouping as it is.
+fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     let t0 = Instant::now();
     // Work budgets, the same on every machine; a wall-clock limit only when the task asks.
     let deadline = settings
@@ -486,5 +735,92 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
         motion: Some(motion),
         chain: Some(chain),
         stats,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::Task;
+
+    fn task(name: &str) -> Task {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../examples/{name}.toml"));
+        Task::load(&p, &[]).expect("example")
+    }
+
+    /// Every other order once, the failing branch latest first.
+    #[test]
+    fn other_orders_put_the_failing_branch_later_first() {
+        let order: Vec<BranchId> = (0..3).map(BranchId::from_index).collect();
+        let failing = order[0];
+        let out = other_orders(&order, Some(failing));
+        assert_eq!(out.len(), 5);
+        assert!(out.iter().all(|o| *o != order));
+        let mut sorted = out.clone();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), 5);
+        // The failing branch is last in the first two, never earlier than in the next.
+        let pos = |o: &Vec<BranchId>| o.iter().position(|b| *b == failing).expect("there");
+        assert_eq!((pos(&out[0]), pos(&out[1])), (2, 2));
+        assert!(out.windows(2).all(|w| pos(&w[0]) >= pos(&w[1])));
+        assert_eq!(
+            other_orders(&order[..1], Some(failing)),
+            Vec::<Vec<BranchId>>::new()
+        );
+    }
+
+    /// The failing group's branch regrouped: merged with the next group where the two fit in
+    /// one, given the previous group's last DOF where they do not; every DOF kept, in order.
+    #[test]
+    fn regrouping_merges_or_shifts_the_failing_groups_boundaries() {
+        let t = task("two-apertures");
+        let p = &t.problem;
+        let gid = |grouping: &crate::cspace::Grouping, name: &str| {
+            (0..grouping.groups.len())
+                .map(GroupId::from_index)
+                .find(|g| grouping.group(*g).name == name)
+                .expect("group")
+        };
+        let names = |p: &Problem, branch: &str| -> Vec<Vec<String>> {
+            let b = p
+                .grouping
+                .branches
+                .iter()
+                .find(|b| b.name == branch)
+                .expect("branch");
+            b.groups
+                .iter()
+                .map(|g| {
+                    let g = p.grouping.group(*g);
+                    g.dofs
+                        .iter()
+                        .map(|d| p.figure.dof(*d).name.clone())
+                        .collect()
+                })
+                .collect()
+        };
+        let before = names(p, "arm_r");
+        let flat: Vec<String> = before.iter().flatten().cloned().collect();
+        let variants = regrouped(p, gid(&p.grouping, "arm_r.3"));
+        assert_eq!(variants.len(), 2);
+        for v in &variants {
+            let after = names(v, "arm_r");
+            assert_eq!(after.iter().flatten().cloned().collect::<Vec<_>>(), flat);
+            assert!(after
+                .iter()
+                .all(|g| !g.is_empty() && g.len() <= crate::cspace::MAX_GROUP_DOFS));
+            assert_ne!(after, before);
+            assert_eq!(v.grouping.order.len(), p.grouping.order.len());
+        }
+        // arm_r.3 (elbow, pronation) and arm_r.4 (the wrist's two) fit in one group.
+        let merged = names(&variants[0], "arm_r");
+        assert_eq!(merged.len(), before.len() - 1);
+        assert_eq!(merged[2], [before[2].clone(), before[3].clone()].concat());
+        // arm_r.2 (the shoulder's three) and arm_r.3 do not: arm_r.3 takes the shoulder's last.
+        let shifted = names(&variants[1], "arm_r");
+        assert_eq!(shifted[1], before[1][..2].to_vec());
+        assert_eq!(shifted[2][0], before[1][2]);
     }
 }

@@ -154,6 +154,31 @@ pub enum PlanStatus {
     },
 }
 
+impl PlanStatus {
+    /// Its name in `motion.json` and the API: `solved`, `no_path`, `budget_exhausted`,
+    /// `cancelled` or `strength_infeasible`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            PlanStatus::Solved => "solved",
+            PlanStatus::NoPath { .. } => "no_path",
+            PlanStatus::BudgetExhausted { .. } => "budget_exhausted",
+            PlanStatus::Cancelled { .. } => "cancelled",
+            PlanStatus::StrengthInfeasible { .. } => "strength_infeasible",
+        }
+    }
+
+    /// The sentence for the user (`None` when solved).
+    pub fn message(&self) -> Option<&str> {
+        match self {
+            PlanStatus::Solved => None,
+            PlanStatus::NoPath { message, .. }
+            | PlanStatus::BudgetExhausted { message, .. }
+            | PlanStatus::Cancelled { message, .. }
+            | PlanStatus::StrengthInfeasible { message, .. } => Some(message),
+        }
+    }
+}
+
 /// Statistics of one planned stage.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct StageStats {
@@ -199,12 +224,32 @@ pub struct PlanStats {
     pub cells_evaluated: u64,
     /// Exact collision queries in all (planning and verification).
     pub collision_checks: u64,
+    /// The grouping schemes tried, in order, when the task's own found no path (regrouping,
+    /// report section 13): each one's branch order and how it ended. Empty when the first
+    /// scheme ended the plan.
+    pub schemes: Vec<SchemeTry>,
     /// Time of the computation phase (s); not serialized.
     #[serde(skip)]
     pub compute_time_s: f64,
     /// Time of the playback phase, verification included (s); not serialized.
     #[serde(skip)]
     pub playback_time_s: f64,
+}
+
+/// One grouping scheme a plan tried ([`PlanStats::schemes`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SchemeTry {
+    /// The planned branches in the order planned.
+    pub order: Vec<String>,
+    /// The planned groups in the order planned: each one's name and DOFs.
+    pub groups: Vec<(String, Vec<String>)>,
+    /// How it ended: `solved`, `not_verified` (solved, but the motion failed the final exact
+    /// check), or the status of its failure (`no_path`, ...).
+    pub status: String,
+    /// Why it failed (the plan's message); empty when it solved.
+    pub message: String,
+    /// Cells its searches evaluated.
+    pub cells_evaluated: u64,
 }
 
 /// A played-back motion.
