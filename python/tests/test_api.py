@@ -193,3 +193,31 @@ def test_ctrl_c_stops_the_planner_not_only_the_wait() -> None:
         manikin.plan(task, threads=1)
     timer.cancel()
     assert not any(t.name == "manikin-plan" and t.is_alive() for t in threading.enumerate())
+
+
+def test_a_rust_panic_is_an_exception_and_the_interpreter_carries_on() -> None:
+    """A panic in a worker thread of the planner's pool (provoked through the module's test
+    hook, as a planner bug would) reaches Python as ``PanicException``, never aborting the
+    process; the same interpreter then plans a task as before."""
+    from manikin import _core
+
+    with pytest.raises(BaseException, match="provoked in a worker") as info:
+        _core._panic_for_tests("provoked in a worker")
+    assert type(info.value).__name__ == "PanicException"
+    # And again, from a thread of its own, as manikin.plan runs the planner.
+    import threading
+
+    box: dict[str, BaseException] = {}
+
+    def run() -> None:
+        try:
+            _core._panic_for_tests("from a thread")
+        except BaseException as e:
+            box["e"] = e
+
+    t = threading.Thread(target=run)
+    t.start()
+    t.join()
+    assert type(box["e"]).__name__ == "PanicException"
+    result = manikin.plan(manikin.Task.load(EXAMPLES / "walk-around.toml"), threads=1)
+    assert result.solved and result.verified

@@ -31,5 +31,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<problem::Settings>()?;
     m.add_function(wrap_pyfunction!(problem::plan_problem, m)?)?;
     m.add_function(wrap_pyfunction!(planner::check_output_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(planner::_panic_for_tests, m)?)?;
     Ok(())
 }

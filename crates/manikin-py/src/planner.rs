@@ -271,6 +271,23 @@ pub fn plan(
     run(py, problem, settings, threads, progress)
 }
 
+/// Panics with `message` on a worker of a thread pool like the planner's, the GIL released, as
+/// a planner bug would. It exists so that a test can show that a Rust panic reaches Python as
+/// an exception (`pyo3_runtime.PanicException`) and the interpreter, and the next plan, carry on.
+#[pyfunction]
+pub fn _panic_for_tests(py: Python<'_>, message: String) -> PyResult<()> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .map_err(|e| bad_argument(format!("cannot start 2 threads: {e}")))?;
+    py.detach(move || {
+        pool.install(|| {
+            rayon::join(|| (), || -> () { panic!("{message}") });
+        })
+    });
+    Ok(())
+}
+
 /// Plans `problem` with `settings` on `threads` workers, the GIL released.
 pub(crate) fn run(
     py: Python<'_>,

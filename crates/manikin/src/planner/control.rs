@@ -291,8 +291,9 @@ struct Run<'a> {
 /// A branch planned by the Sequential algorithm with the look-ahead weights of
 /// LOOKAHEAD_LADDER in turn until every group finds a path (backtracking between groups,
 /// DESIGN 13): the report's rule first. Its levels are pushed onto `chain` and its groups'
-/// statistics onto `stats`, failed tries included; returns the chain's new top level, or the
-/// last try's failure once the ladder or the time is spent.
+/// statistics onto `stats`, failed tries included; returns the chain's new top level, or, once
+/// the ladder or the time is spent, the failure of the try that got farthest (a cancel or a
+/// spent time: the last try's).
 fn branch_tries(
     run: &Run,
     chain: &mut Chain,
@@ -301,6 +302,7 @@ fn branch_tries(
     below: usize,
     stats: &mut PlanStats,
 ) -> Result<usize, Box<BranchFailure>> {
+    let mut farthest: Option<(usize, Box<BranchFailure>)> = None;
     for (attempt, &(weight, strict)) in LOOKAHEAD_LADDER.iter().enumerate() {
         let how = BranchTry {
             attempt,
@@ -329,13 +331,21 @@ fn branch_tries(
             }
             Err(mut f) => {
                 f.stats.iter_mut().for_each(|x| x.attempt = attempt);
+                let reached = f.stats.len();
                 stats.groups.extend(std::mem::take(&mut f.stats));
                 let late = run.deadline.is_some_and(|d| Instant::now() > d)
                     || run
                         .progress
                         .cancel_flag()
                         .load(std::sync::atomic::Ordering::Relaxed);
+                // The failure reported is the try's that got farthest through the branch (the
+                // earliest of those): a later try's stricter look-ahead may fail sooner, at a
+                // group the report's rule got past.
+                if farthest.as_ref().is_none_or(|(n, _)| reached > *n) || late {
+                    farthest = Some((reached, f));
+                }
                 if attempt + 1 == LOOKAHEAD_LADDER.len() || late {
+                    let (_, f) = farthest.expect("a try failed");
                     return Err(f);
                 }
             }
@@ -399,7 +409,7 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
         let mut r = plan_scheme(&p, settings, progress);
         schemes.push(scheme_try(&p, &r));
         let solved = matches!(r.status, PlanStatus::Solved);
-        if (solved && !unverified(&r)) || (!solved && regroupable(&p, &r).is_none()) {
+        if (solved && !unverified(&r)) || (!solved && ends_regrouping(&r)) {
             r.stats.schemes = schemes;
             return r;
         }
@@ -508,6 +518,20 @@ fn regrouped(problem: &Problem, g: GroupId) -> Vec<Problem> {
                 .ok()
         })
         .collect()
+}
+
+/// Whether a scheme's failure would end any other scheme too: a spent budget, a cancel, a load
+/// beyond the figure's strength. (A group too large for the grid cap, or a path blocked in
+/// this scheme, leaves the next scheme its chance.)
+fn ends_regrouping(result: &PlanResult) -> bool {
+    match &result.status {
+        PlanStatus::NoPath { reason, .. } => matches!(
+            reason,
+            SearchFailure::OutOfTime | SearchFailure::OutOfWork { .. } | SearchFailure::Cancelled
+        ),
+        PlanStatus::Solved => false,
+        _ => true,
+    }
 }
 
 /// Whether `result` solved but its motion failed the final exact check (a path the search
