@@ -397,3 +397,48 @@ fn a_task_file_of_megabytes_is_refused_before_it_is_parsed() {
     assert!(e.to_string().contains("at most"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A grouping whose lattice would pass `planner.max_grid_cells` is refused when the task is
+/// read, before any planning, the group, its cells and memory named; the same task with a
+/// coarser resolution loads, and the estimate is the product of its axes' nodes.
+#[test]
+fn a_lattice_over_the_cap_is_refused_before_planning_with_its_estimate() {
+    let fine = format!("{MINIMAL}\n[planner]\nresolution_deg = 1.0\nmax_grid_cells = 2000000\n");
+    let e = expect_err(
+        &fine,
+        ErrorKind::Invalid,
+        "planner.max_grid_cells (2000000)",
+    );
+    let text = e.to_string();
+    assert!(text.contains("arm_l.2") && text.contains("GiB"), "{text}");
+    let coarse = format!("{MINIMAL}\n[planner]\nresolution_deg = 6.0\nmax_grid_cells = 2000000\n");
+    let t = load(&coarse).expect("fits");
+    let est = manikin::planner::basic::lattice_estimates(&t.problem, &t.settings);
+    let (name, cells, bytes) = est
+        .iter()
+        .find(|e| e.0 == "arm_l.2")
+        .expect("the shoulder's group");
+    // Shoulder flexion, abduction and rotation over their ranges at 6 degrees, with t.
+    let nodes: u64 = [
+        "shoulder_l_flexion",
+        "shoulder_l_abduction",
+        "shoulder_l_rotation",
+    ]
+    .iter()
+    .map(|n| {
+        let d = t
+            .problem
+            .figure
+            .dof(t.problem.figure.dof_by_name(n).expect("dof"));
+        ((d.upper_rad - d.lower_rad).to_degrees() / 6.0).round() as u64
+    })
+    .product();
+    let with_t = nodes * t.settings.t_steps as u64;
+    assert!(name == "arm_l.2" && *cells <= 2_000_000);
+    // Within a node per axis of the count from the ranges alone (the start and goal on nodes).
+    assert!(
+        (*cells as f64) > 0.7 * with_t as f64 && (*cells as f64) < 1.4 * with_t as f64,
+        "{cells} against {with_t}"
+    );
+    assert_eq!(*bytes, cells * manikin::planner::basic::BYTES_PER_CELL);
+}

@@ -11,6 +11,7 @@
 use std::time::Instant;
 
 use super::chain::{Chain, Level};
+use super::problem::Problem;
 use super::search::{self, Axis, Limits, SearchFailure, SearchStats};
 use super::settings::Settings;
 use super::stage::{first_blocked, usable_margin, Stage, Workspace};
@@ -91,30 +92,72 @@ fn set_workspace(pb: &GroupProblem, with_t: bool, p: &[f64], ws: &mut Workspace)
 /// The lattice's axes: t (when the level below moves), then the group's DOFs over their joint
 /// limits, with start and goal on nodes.
 fn axes_of(pb: &GroupProblem, with_t: bool) -> Vec<Axis> {
+    lattice_axes(pb.figure, pb.settings, pb.dofs, [pb.start, pb.goal], with_t)
+}
+
+/// The axes of a group's lattice: t over `settings.t_steps` nodes when `with_t`, then each of
+/// `dofs` over its joint limits at `settings.resolution_rad`, the start's and goal's values on
+/// nodes.
+fn lattice_axes(
+    figure: &Figure,
+    settings: &Settings,
+    dofs: &[DofId],
+    [start, goal]: [&Config; 2],
+    with_t: bool,
+) -> Vec<Axis> {
     let mut axes = Vec::new();
     if with_t {
         axes.push(Axis {
             lower: 0.0,
             upper: 1.0,
-            nodes: pb.settings.t_steps.max(2),
+            nodes: settings.t_steps.max(2),
             kind: AxisKind::Parameter,
             weight: 1.0,
         });
     }
-    for d in pb.dofs {
-        let dof = pb.figure.dof(*d);
-        let (a, b) = (pb.start.q[d.index()], pb.goal.q[d.index()]);
+    for d in dofs {
+        let dof = figure.dof(*d);
+        let (a, b) = (start.q[d.index()], goal.q[d.index()]);
         axes.push(Axis::through(
             AxisKind::Angle,
             dof.lower_rad,
             dof.upper_rad,
             a,
             b,
-            pb.settings.resolution_rad,
+            settings.resolution_rad,
             1.0,
         ));
     }
     axes
+}
+
+/// Bytes a lattice keeps per evaluated cell, about: its entry in the table of evaluated cells
+/// (key, state and the table's overhead) and its share of the search's open set and regions.
+pub const BYTES_PER_CELL: u64 = 48;
+
+/// The most cells each planned group's lattice can have, with its t axis (an upper bound: the
+/// first group along a root that does not move has none), and about the memory it takes with
+/// every cell evaluated ([`BYTES_PER_CELL`]): `(group, cells, bytes)`, in planning order.
+pub fn lattice_estimates(problem: &Problem, settings: &Settings) -> Vec<(String, u64, u64)> {
+    let grouping = &problem.grouping;
+    grouping
+        .planned_groups()
+        .iter()
+        .map(|g| {
+            let g = grouping.group(*g);
+            let axes = lattice_axes(
+                &problem.figure,
+                settings,
+                &g.dofs,
+                [&problem.start, &problem.goal],
+                true,
+            );
+            let cells = axes
+                .iter()
+                .fold(1u64, |n, a| n.saturating_mul(a.nodes as u64));
+            (g.name.clone(), cells, cells.saturating_mul(BYTES_PER_CELL))
+        })
+        .collect()
 }
 
 /// The group's level of the chain from the search's waypoints: the path densified to a third

@@ -222,6 +222,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         })?;
     let mut settings = settings_of(ctx, &spec.planner)?;
     settings.motion = motion_of(ctx, &spec.motion)?;
+    lattices_fit(ctx, &problem, &settings)?;
     let strength = strength::strength_of(
         ctx,
         model,
@@ -244,6 +245,28 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         start_ik: ends.start_ik,
         goal_ik: ends.goal_ik,
     })
+}
+
+/// Refuses, before any planning, a grouping whose largest lattice (with its t axis) would have
+/// more cells than `planner.max_grid_cells`, with the estimate of its cells and memory.
+fn lattices_fit(ctx: &Ctx, problem: &Problem, settings: &Settings) -> Result<(), TaskError> {
+    let estimates = crate::planner::basic::lattice_estimates(problem, settings);
+    let Some((group, cells, bytes)) = estimates.into_iter().max_by_key(|e| e.1) else {
+        return Ok(());
+    };
+    if cells <= settings.max_grid_cells {
+        return Ok(());
+    }
+    Err(ctx.invalid(
+        "planner.resolution_deg",
+        format!(
+            "group `{group}`'s lattice would have {cells} cells (about {:.1} GiB with every cell              evaluated), more than planner.max_grid_cells ({}); raise planner.resolution_deg (now              {:.1}) or planner.max_grid_cells, lower planner.t_steps (now {}), or split the group",
+            bytes as f64 / (1u64 << 30) as f64,
+            settings.max_grid_cells,
+            settings.resolution_rad.to_degrees(),
+            settings.t_steps,
+        ),
+    ))
 }
 
 /// The figure of `[figure]` and its body parameters.
