@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -110,6 +111,84 @@ def _numbers(x: Any, n: int, none_ok: bool = False) -> str | None:
     return None
 
 
+def _is_int(x: Any) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+# What the report and the player read of each section, when the section is there: key, test,
+# and what was expected (for the error).
+_FIELDS: dict[str, list[tuple[str, Callable[[Any], bool], str]]] = {
+    "figure.body": [
+        ("sex", lambda x: isinstance(x, str), "a string"),
+        ("stature_m", _number, "a finite number"),
+        ("mass_kg", _number, "a finite number"),
+    ],
+    "verification": [
+        ("verified", lambda x: isinstance(x, bool), "true or false"),
+        ("method", lambda x: isinstance(x, str), "a string"),
+        (
+            "first_contact",
+            lambda x: (
+                x is None or (isinstance(x, list) and len(x) == 2 and _number(x[0]) and isinstance(x[1], str))
+            ),
+            "null or [frame, text]",
+        ),
+    ],
+    "strength": [
+        ("percentile", _number, "a finite number"),
+        ("enforced", lambda x: isinstance(x, bool), "true or false"),
+        ("frames_over_capacity", _is_int, "an integer"),
+        (
+            "peak",
+            lambda x: (
+                x is None
+                or (
+                    isinstance(x, dict)
+                    and _number(x.get("utilization"))
+                    and isinstance(x.get("dof"), str)
+                    and _is_int(x.get("frame"))
+                )
+            ),
+            "null or {utilization, dof, frame}",
+        ),
+    ],
+    "statistics.groups[]": [
+        ("name", lambda x: isinstance(x, str), "a string"),
+        *(
+            (k, _is_int, "an integer")
+            for k in ("dofs", "cells_evaluated", "cells_free", "collision_checks", "attempt")
+        ),
+    ],
+}
+
+
+def _fields_problem(motion: dict[str, Any]) -> str | None:
+    """The first field of a section the report reads that is missing or of the wrong kind."""
+    fig = motion.get("figure") or {}
+    stats = motion.get("statistics") or {}
+    groups = stats.get("groups", [])
+    if not isinstance(groups, list):
+        return "`statistics.groups` is not a list"
+    sections: list[tuple[str, Any, str]] = [
+        ("figure.body", fig.get("body"), "figure.body"),
+        ("verification", motion.get("verification"), "verification"),
+        ("strength", motion.get("strength"), "strength"),
+    ] + [("statistics.groups[]", g, f"statistics.groups[{i}]") for i, g in enumerate(groups)]
+    for spec, section, where in sections:
+        if not section:
+            continue
+        if not isinstance(section, dict):
+            return f"`{where}` is {type(section).__name__}, not an object"
+        for key, test, expected in _FIELDS[spec]:
+            if key not in section and key in ("first_contact", "peak"):
+                continue
+            if key not in section:
+                return f"`{where}.{key}` is missing (expected {expected})"
+            if not test(section[key]):
+                return f"`{where}.{key}` is {section[key]!r}, expected {expected}"
+    return None
+
+
 def _shape_problem(motion: dict[str, Any]) -> str | None:
     """What in ``motion`` is not as ``manikin plan`` writes it (the keys ``view`` and ``report``
     read), naming the key; ``None`` when all is well."""
@@ -152,4 +231,4 @@ def _shape_problem(motion: dict[str, Any]) -> str | None:
         for k in ("torque_nm", "utilization"):
             if k in f and f[k] is not None and (why := _numbers(f[k], n, none_ok=True)):
                 return f"`frames[{i}].{k}` {why}"
-    return None
+    return _fields_problem(motion)

@@ -259,3 +259,31 @@ def test_tampered_motion_json_is_refused_or_read(
     report.summary_lines(motion)
     if motion.get("quality"):
         report.quality_lines(motion)
+
+
+# Tampered sections the fuzzer found the report reading without a check.
+TAMPERED = [
+    ({"verification": {"": 0}}, "verification.verified"),
+    ({"strength": {"": 0}}, "strength.percentile"),
+    (
+        {"strength": {"percentile": 50, "enforced": True, "frames_over_capacity": 0, "peak": 3}},
+        "strength.peak",
+    ),
+    ({"statistics": {"groups": [{"name": "a"}]}}, "statistics.groups[0].dofs"),
+    ({"figure": {"body": {"sex": "male"}}}, "figure.body.stature_m"),
+]
+
+
+@pytest.mark.parametrize("change,key", TAMPERED)
+def test_tampered_sections_are_refused_naming_the_key(
+    tmp_path: Path, a_result: Path, change: dict[str, Any], key: str
+) -> None:
+    d = tmp_path / "r"
+    shutil.copytree(a_result, d)
+    doc = json.loads((d / "motion.json").read_text())
+    doc.update(change)
+    (d / "motion.json").write_text(json.dumps(doc))
+    with pytest.raises(NotAResultError, match=key.replace("[", r"\[").replace("]", r"\]")):
+        open_result(d)
+    r = run_cli("report", str(d))
+    assert r.code == 12 and key in r.err, (r.code, r.err)

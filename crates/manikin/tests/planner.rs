@@ -72,7 +72,8 @@ fn walk_around_plans() {
 
 #[test]
 fn a_blocked_goal_is_a_status_with_its_reason() {
-    // The goal root inside the pillar: no planar path, and the status says why.
+    // The goal root inside the pillar: the goal posture itself touches it, said before any
+    // planning (no grouping could help), naming what touches what.
     let mut t = example("walk-around");
     t.problem.goal.root.x_m = -0.6;
     t.problem.goal.root.y_m = 0.0;
@@ -84,13 +85,16 @@ fn a_blocked_goal_is_a_status_with_its_reason() {
             ref reason,
             ..
         } => {
-            assert_eq!(group, "planar");
+            assert_eq!(group, "goal");
             assert_eq!(*reason, manikin::planner::SearchFailure::GoalBlocked);
-            assert!(message.contains("its goal is blocked"), "{message}");
+            assert!(
+                message.contains("the goal posture is in collision") && message.contains("pillar"),
+                "{message}"
+            );
         }
         other => panic!("the goal stands inside the pillar: {other:?}"),
     }
-    assert!(r.motion.is_none());
+    assert!(r.motion.is_none() && r.stats.cells_evaluated == 0);
 }
 
 #[test]

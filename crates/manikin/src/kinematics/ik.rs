@@ -84,6 +84,9 @@ pub struct IkResult {
     pub accepted: bool,
     /// Attempts made.
     pub attempts: usize,
+    /// When none was accepted: every converged posture the test refused, the most comfortable
+    /// first ([`discomfort`] plus the effort), for a caller to repair (push clear of contacts).
+    pub refused: Vec<Vec<f64>>,
 }
 
 /// The targets' residual in `e` (orientation rows weighted by [`defaults::IK_ORIENTATION_WEIGHT_M`]),
@@ -435,6 +438,7 @@ pub fn solve(
     figure.clamp_to_limits(&mut q0c);
     let mut best_any: Option<IkResult> = None;
     let mut best_converged: Option<(f64, IkResult)> = None;
+    let mut refused: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut best_accepted: Option<(f64, IkResult)> = None;
     // With comfort, each starting posture is descended twice: pushed away from the ends of the
     // ranges, and not (the push can lead into a collision the plain descent avoids).
@@ -478,6 +482,7 @@ pub fn solve(
             converged,
             accepted: false,
             attempts: attempt + 1,
+            refused: Vec::new(),
         };
         if converged {
             if accept(&result.q) {
@@ -497,6 +502,7 @@ pub fn solve(
                 .zip(&q0c)
                 .map(|(a, b)| (a - b) * (a - b))
                 .sum();
+            refused.push((cost_of(&problem, &result.q, &mut data), result.q.clone()));
             if best_converged.as_ref().is_none_or(|(d, _)| dist < *d) {
                 best_converged = Some((dist, result.clone()));
             }
@@ -517,5 +523,7 @@ pub fn solve(
         .or(best_any)
         .expect("at least one attempt ran");
     out.attempts = attempts;
+    refused.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.refused = refused.into_iter().map(|(_, q)| q).collect();
     out
 }

@@ -395,6 +395,9 @@ pub const MAX_SCHEMES: usize = 6;
 /// failure that regrouping cannot help (a budget, strength, a cancel) ends the plan. `PlanStats::schemes` records every
 /// scheme tried and how it ended; when none solves, the task's own scheme's failure is returned.
 pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
+    if let Some(r) = ends_in_contact(problem) {
+        return r;
+    }
     let first = plan_scheme(problem, settings, progress);
     let failing = match regroupable(problem, &first) {
         Some(f) => f,
@@ -518,6 +521,39 @@ fn regrouped(problem: &Problem, g: GroupId) -> Vec<Problem> {
                 .ok()
         })
         .collect()
+}
+
+/// The no-path result when the start or the goal posture itself touches something (no grouping
+/// scheme can help: the task's postures must change), naming what touches what.
+fn ends_in_contact(problem: &Problem) -> Option<PlanResult> {
+    let fig = &problem.figure;
+    let mut data = crate::kinematics::KinematicsData::new(fig);
+    for (which, c, reason) in [
+        ("start", &problem.start, SearchFailure::StartBlocked),
+        ("goal", &problem.goal, SearchFailure::GoalBlocked),
+    ] {
+        crate::kinematics::forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        let Some(contact) = problem.world().contacts(fig, &data, 0.0).into_iter().next() else {
+            continue;
+        };
+        let message = format!(
+            "the {which} posture is in collision: {} touches {}; change the {which}'s posture or              targets (`manikin check` explains them)",
+            problem.body_name(contact.a),
+            problem.body_name(contact.b),
+        );
+        return Some(PlanResult {
+            status: PlanStatus::NoPath {
+                group: which.to_string(),
+                reason,
+                free_fraction: 0.0,
+                message,
+            },
+            motion: None,
+            chain: None,
+            stats: PlanStats::default(),
+        });
+    }
+    None
 }
 
 /// Whether a scheme's failure would end any other scheme too: a spent budget, a cancel, a load

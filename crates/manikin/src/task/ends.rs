@@ -204,6 +204,9 @@ struct Solving<'a> {
     loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
 }
 
+/// Most refused postures an end tries to push clear of contacts.
+const MAX_CLEARED: usize = 12;
+
 /// Weight of a posture's effort ([`effort`]) against its discomfort in the goal inverse
 /// kinematics.
 const EFFORT_WEIGHT: f64 = 2.0;
@@ -303,12 +306,16 @@ fn solve_targets(
         &effort,
     );
     // Reached, but in contact: pushed clear in the targets' null space, the touching links'
-    // DOFs (the neck for the head, say) taking part.
+    // DOFs (the neck for the head, say) taking part; each refused posture in turn, the most
+    // comfortable first, until one comes clear.
     if result.converged && !result.accepted {
         let tolerance = (opts.tolerance_m, opts.tolerance_rad);
-        if let Some(q) = crate::collision::clear::clear_posture(
-            world, figure, &root_t, &result.q, &targets, clearance, tolerance,
-        ) {
+        let cleared = result.refused.iter().take(MAX_CLEARED).find_map(|q| {
+            crate::collision::clear::clear_posture(
+                world, figure, &root_t, q, &targets, clearance, tolerance,
+            )
+        });
+        if let Some(q) = cleared {
             result.q = q;
             result.accepted = true;
         }
