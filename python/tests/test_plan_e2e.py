@@ -352,29 +352,42 @@ def test_python_api_plans_and_saves(tmp_path: Path) -> None:
 
 
 def test_a_reach_under_a_bar_is_regrouped_and_plans(tmp_path: Path) -> None:
-    """Regrouping (report section 13): the task's grouping finds no path, the other branch order
-    a motion that fails the final check; the elbow's and the wrist's groups merged, it plans.
-    motion.json lists each scheme tried, in order, with how it ended; coal finds the motion
-    free at every frame and between."""
+    """Regrouping (report section 13): the task's branch order (the arm before the torso) gives
+    a motion that fails the final exact check; the other order plans. motion.json lists each
+    scheme tried, in order, its groups and how it ended; coal finds the motion free at every
+    frame and between."""
     task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/bin-under-bar.toml"
     r = run_cli("plan", str(task), "-o", str(tmp_path / "bar"))
     assert r.code == 0, (r.code, r.err)
-    assert "grouping schemes tried: 3" in r.out
+    assert "grouping schemes tried: 2" in r.out
     motion = json.loads((tmp_path / "bar" / "motion.json").read_text())
     schemes = motion["statistics"]["schemes"]
-    assert [s["status"] for s in schemes] == ["no_path", "not_verified", "solved"], schemes
-    assert "arm_r.3" in schemes[0]["message"] and "disconnected" in schemes[0]["message"]
-    assert schemes[1]["order"] == ["arm_r", "torso"] and "crossbar" in schemes[1]["message"]
-    merged = dict((n, d) for n, d in schemes[2]["groups"])
-    elbow_and_wrist = ["elbow_r_flexion", "forearm_r_pronation", "wrist_r_flexion", "wrist_r_deviation"]
-    assert merged["arm_r.3"] == elbow_and_wrist
-    assert "arm_r.4" not in merged and all(s["cells_evaluated"] > 0 for s in schemes)
-    # The motion is the solving scheme's: its groups are the ones planned.
-    arm = [g["name"] for g in motion["statistics"]["groups"] if g["name"].startswith("arm_r")]
-    assert arm[-1] == "arm_r.3"
+    assert [s["status"] for s in schemes] == ["not_verified", "solved"], schemes
+    assert [s["order"] for s in schemes] == [["arm_r", "torso"], ["torso", "arm_r"]]
+    assert "final exact check" in schemes[0]["message"] and "hand_r" in schemes[0]["message"]
+    assert schemes[1]["message"] == "" and all(s["cells_evaluated"] > 0 for s in schemes)
+    assert [n for n, _ in schemes[1]["groups"]][:2] == ["torso.1", "torso.2"]
+    # The motion is the solving scheme's: its groups were planned torso first.
+    assert motion["statistics"]["groups"][0]["name"] == "torso.1"
     assert motion["verification"]["verified"] is True
     result = verify_glb(tmp_path / "bar" / "motion.glb")
     assert result["contacts"] == [], result["contacts"][:5]
+    # With the torso first, one scheme plans it: of the comfortable goal postures, the goal IK
+    # takes one whose straight line from the start is clear (the most comfortable one's goes
+    # through the bin's wall: it took three schemes, the last with the elbow's and the wrist's
+    # groups merged).
+    r = run_cli(
+        "plan",
+        str(task),
+        "-o",
+        str(tmp_path / "one"),
+        "--quiet",
+        "--set",
+        'grouping.order=["torso", "arm_r"]',
+    )
+    assert r.code == 0, (r.code, r.err)
+    motion = json.loads((tmp_path / "one" / "motion.json").read_text())
+    assert motion["statistics"]["schemes"] == [] and motion["verification"]["verified"] is True
 
 
 def test_a_goal_that_touches_a_rail_is_pushed_clear_and_plans(tmp_path: Path) -> None:

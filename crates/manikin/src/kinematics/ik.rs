@@ -87,6 +87,9 @@ pub struct IkResult {
     /// When none was accepted: every converged posture the test refused, the most comfortable
     /// first ([`discomfort`] plus the effort), for a caller to repair (push clear of contacts).
     pub refused: Vec<Vec<f64>>,
+    /// With `comfort`: every accepted posture with its cost ([`discomfort`] plus the effort),
+    /// the cheapest (the one returned) first, for a caller that ranks them further.
+    pub accepted_all: Vec<(f64, Vec<f64>)>,
 }
 
 /// The targets' residual in `e` (orientation rows weighted by [`defaults::IK_ORIENTATION_WEIGHT_M`]),
@@ -439,6 +442,7 @@ pub fn solve(
     let mut best_any: Option<IkResult> = None;
     let mut best_converged: Option<(f64, IkResult)> = None;
     let mut refused: Vec<(f64, Vec<f64>)> = Vec::new();
+    let mut accepted_all: Vec<(f64, Vec<f64>)> = Vec::new();
     let mut best_accepted: Option<(f64, IkResult)> = None;
     // With comfort, each starting posture is descended twice: pushed away from the ends of the
     // ranges, and not (the push can lead into a collision the plain descent avoids).
@@ -483,6 +487,7 @@ pub fn solve(
             accepted: false,
             attempts: attempt + 1,
             refused: Vec::new(),
+            accepted_all: Vec::new(),
         };
         if converged {
             if accept(&result.q) {
@@ -491,6 +496,7 @@ pub fn solve(
                     return result;
                 }
                 let cost = cost_of(&problem, &result.q, &mut data);
+                accepted_all.push((cost, result.q.clone()));
                 if best_accepted.as_ref().is_none_or(|(c, _)| cost < *c) {
                     best_accepted = Some((cost, result.clone()));
                 }
@@ -516,6 +522,9 @@ pub fn solve(
     }
     if let Some((_, mut r)) = best_accepted {
         r.attempts = attempts;
+        // Stable: equal costs keep the order of the attempts.
+        accepted_all.sort_by(|a, b| a.0.total_cmp(&b.0));
+        r.accepted_all = accepted_all;
         return r;
     }
     let mut out = best_converged

@@ -537,7 +537,8 @@ fn ends_in_contact(problem: &Problem) -> Option<PlanResult> {
             continue;
         };
         let message = format!(
-            "the {which} posture is in collision: {} touches {}; change the {which}'s posture or              targets (`manikin check` explains them)",
+            "the {which} posture is in collision: {} touches {}; change the {which}'s posture or \
+             targets (`manikin check` explains them)",
             problem.body_name(contact.a),
             problem.body_name(contact.b),
         );

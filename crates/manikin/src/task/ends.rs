@@ -60,6 +60,7 @@ pub(super) fn ends_of(
         clearance,
         strength,
         loads: &none,
+        from: None,
     };
     let held_names = held_names(ctx, spec, figure, scene)?;
     let start_ik = if spec.start.targets.is_empty() {
@@ -139,6 +140,7 @@ pub(super) fn ends_of(
             &mut goal,
             Solving {
                 loads: &|_| carried.clone(),
+                from: Some(&start),
                 ..how
             },
         )?)
@@ -202,7 +204,13 @@ struct Solving<'a> {
     clearance: f64,
     strength: &'a StrengthModel,
     loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
+    /// The posture the end is reached from (the start, for the goal), if any.
+    from: Option<&'a Config>,
 }
+
+/// Points of the straight line from the start to a goal posture checked when goals are ranked
+/// by how blocked their line is (the line's ends not counted).
+const LINE_SAMPLES: usize = 12;
 
 /// Most refused postures an end tries to push clear of contacts.
 const MAX_CLEARED: usize = 12;
@@ -254,6 +262,7 @@ fn solve_targets(
         clearance,
         strength,
         loads,
+        ..
     } = how;
     let mut targets = Vec::new();
     for (i, t) in end.targets.iter().enumerate() {
@@ -305,6 +314,34 @@ fn solve_targets(
         },
         &effort,
     );
+    // Of the accepted postures, one the figure can reach from `from` (the start, for the goal)
+    // along the straight line between their angles, where there is one: the most comfortable
+    // of those whose line is least blocked. A goal past an obstacle the start is behind (the
+    // head under a rail it stands behind) is comfortable but may have no path to it at all.
+    if let (Some(from), true) = (how.from, result.accepted_all.len() > 1) {
+        let mut blocked = |q: &[f64]| {
+            let mut c = config.clone();
+            (1..LINE_SAMPLES)
+                .filter(|k| {
+                    let f = *k as f64 / LINE_SAMPLES as f64;
+                    for (i, x) in c.q.iter_mut().enumerate() {
+                        *x = from.q[i] + f * (q[i] - from.q[i]);
+                    }
+                    forward_kinematics(figure, &root_t, &c.q, &mut scratch);
+                    !world.contacts(figure, &scratch, 0.0).is_empty()
+                })
+                .count()
+        };
+        let best = result
+            .accepted_all
+            .iter()
+            .enumerate()
+            .min_by_key(|(k, (_, q))| (blocked(q), *k))
+            .map(|(_, (_, q))| q.clone());
+        if let Some(q) = best {
+            result.q = q;
+        }
+    }
     // Reached, but in contact: pushed clear in the targets' null space, the touching links'
     // DOFs (the neck for the head, say) taking part; each refused posture in turn, the most
     // comfortable first, until one comes clear.

@@ -260,7 +260,9 @@ fn lattices_fit(ctx: &Ctx, problem: &Problem, settings: &Settings) -> Result<(),
     Err(ctx.invalid(
         "planner.resolution_deg",
         format!(
-            "group `{group}`'s lattice would have {cells} cells (about {:.1} GiB with every cell              evaluated), more than planner.max_grid_cells ({}); raise planner.resolution_deg (now              {:.1}) or planner.max_grid_cells, lower planner.t_steps (now {}), or split the group",
+            "group `{group}`'s lattice would have {cells} cells (about {:.1} GiB with every cell \
+             evaluated), more than planner.max_grid_cells ({}); raise planner.resolution_deg (now \
+             {:.1}) or planner.max_grid_cells, lower planner.t_steps (now {}), or split the group",
             bytes as f64 / (1u64 << 30) as f64,
             settings.max_grid_cells,
             settings.resolution_rad.to_degrees(),
