@@ -131,6 +131,7 @@ pub(super) fn ends_of(
         None
     } else {
         let carried = held_loads(&holds, scene);
+        let still = start.root == goal.root;
         Some(solve_targets(
             ctx,
             "goal",
@@ -140,7 +141,8 @@ pub(super) fn ends_of(
             &mut goal,
             Solving {
                 loads: &|_| carried.clone(),
-                from: Some(&start),
+                // Where the figure stands still (a walk brings the arms to the goal as it goes).
+                from: still.then_some(&start),
                 ..how
             },
         )?)
@@ -314,8 +316,9 @@ fn solve_targets(
         },
         &effort,
     );
-    // Of the accepted postures, one the figure can reach from `from` (the start, for the goal)
-    // along the straight line between their angles, where there is one: the most comfortable
+    // Of the accepted postures, one the figure can reach from `from` (the start, for the goal of
+    // a figure that stands still) along the straight line between their angles, where there is
+    // one: the most comfortable
     // of those whose line is least blocked. A goal past an obstacle the start is behind (the
     // head under a rail it stands behind) is comfortable but may have no path to it at all.
     if let (Some(from), true) = (how.from, result.accepted_all.len() > 1) {
