@@ -214,8 +214,16 @@ struct Solving<'a> {
 /// by how blocked their line is (the line's ends not counted).
 const LINE_SAMPLES: usize = 12;
 
+/// When none of an end's IK postures is free of collision: rounds of restarts from other seeds,
+/// each this many times the first's, at most [`RETRY_ROUNDS`], and the seeds' change.
+const RETRY_ATTEMPTS: usize = 2;
+/// See [`RETRY_ATTEMPTS`].
+const RETRY_ROUNDS: u64 = 6;
+/// See [`RETRY_ATTEMPTS`].
+const RETRY_SEED: u64 = 0x5eed_f1e5;
+
 /// Most refused postures an end tries to push clear of contacts.
-const MAX_CLEARED: usize = 12;
+const MAX_CLEARED: usize = 24;
 
 /// Weight of a posture's effort ([`effort`]) against its discomfort in the goal inverse
 /// kinematics.
@@ -304,22 +312,42 @@ fn solve_targets(
     let effort = |data: &KinematicsData, q: &[f64]| {
         EFFORT_WEIGHT * effort(figure, strength, data, q, &loads(data))
     };
-    let mut result = ik::solve(
-        figure,
-        &root_t,
-        &config.q,
-        &targets,
-        &opts,
-        &mut |q| {
-            forward_kinematics(figure, &root_t, q, &mut scratch);
-            world.contacts(figure, &scratch, 0.0).is_empty()
-        },
-        &effort,
-    );
+    let mut solve = |opts: &IkOptions| {
+        ik::solve(
+            figure,
+            &root_t,
+            &config.q,
+            &targets,
+            opts,
+            &mut |q| {
+                forward_kinematics(figure, &root_t, q, &mut scratch);
+                world.contacts(figure, &scratch, 0.0).is_empty()
+            },
+            &effort,
+        )
+    };
+    let mut result = solve(&opts);
+    // None free of collision: up to [`RETRY_ROUNDS`] rounds of [`RETRY_ATTEMPTS`] times as many
+    // restarts from other seeds (a narrow goal, a hand into a bin past its wall, is found by
+    // few), their refused postures added to those to push clear.
+    for round in 1..=RETRY_ROUNDS {
+        if result.accepted {
+            break;
+        }
+        let more = solve(&IkOptions {
+            attempts: RETRY_ATTEMPTS * opts.attempts,
+            seed: seed ^ RETRY_SEED.wrapping_mul(round),
+            ..opts.clone()
+        });
+        if more.accepted || (more.converged && !result.converged) {
+            result = more;
+        } else {
+            result.refused.extend(more.refused);
+        }
+    }
     // Of the accepted postures, one the figure can reach from `from` (the start, for the goal of
     // a figure that stands still) along the straight line between their angles, where there is
-    // one: the most comfortable
-    // of those whose line is least blocked. A goal past an obstacle the start is behind (the
+    // one: the most comfortable of those whose line is least blocked. A goal past an obstacle the start is behind (the
     // head under a rail it stands behind) is comfortable but may have no path to it at all.
     if let (Some(from), true) = (how.from, result.accepted_all.len() > 1) {
         let mut blocked = |q: &[f64]| {
