@@ -225,11 +225,31 @@ def test_the_glb_checker_sees_a_collision_when_there_is_one(
     assert verify_glb(p)["contacts"], "an obstacle moved onto the hand's path must be found"
 
 
-def test_same_task_and_seed_give_the_same_bytes_with_one_and_two_threads(tmp_path: Path) -> None:
-    task = str(EXAMPLES / "walk-around.toml")
+@pytest.mark.parametrize(
+    "task",
+    [
+        EXAMPLES / "walk-around.toml",
+        Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/bin-under-bar.toml",
+    ],
+)
+def test_same_task_and_seed_give_the_same_bytes_with_one_and_two_threads(tmp_path: Path, task: Path) -> None:
+    """One thread, two, and two again while two other processes keep both cores busy: the same
+    bytes (budgets count work, not time). The bin reach regroups on the way."""
+    import subprocess
+    import sys
+
     outs = []
     for threads, sub in (("1", "a"), ("2", "b"), ("2", "c")):
-        r = run_cli("plan", task, "-o", str(tmp_path / sub), "--quiet", "--threads", threads)
+        burners = []
+        if sub == "c":
+            burn = "import time\nend = time.time() + 60\nwhile time.time() < end: pass"
+            burners = [subprocess.Popen([sys.executable, "-c", burn]) for _ in range(2)]
+        try:
+            r = run_cli("plan", str(task), "-o", str(tmp_path / sub), "--quiet", "--threads", threads)
+        finally:
+            for b in burners:
+                b.kill()
+                b.wait()
         assert r.code == 0, r.err
         outs.append((tmp_path / sub / "motion.json").read_bytes())
     assert outs[0] == outs[1] == outs[2]
@@ -388,6 +408,20 @@ def test_a_reach_under_a_bar_is_regrouped_and_plans(tmp_path: Path) -> None:
     assert r.code == 0, (r.code, r.err)
     motion = json.loads((tmp_path / "one" / "motion.json").read_text())
     assert motion["statistics"]["schemes"] == [] and motion["verification"]["verified"] is True
+
+
+def test_a_reach_through_a_slot_finds_its_goal_and_plans(tmp_path: Path) -> None:
+    """A reach through a slot little taller than the forearm: the goal's first restarts find no
+    posture clear of the wall, more from other seeds do; it plans, and coal finds the motion
+    free at every frame and between."""
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/reach-through-slot.toml"
+    r = run_cli("check", str(task))
+    assert r.code == exitcodes.OK, (r.code, r.out)
+    assert "96 attempts, collision-free" in " ".join(r.out.split()), r.out
+    r = run_cli("plan", str(task), "-o", str(tmp_path / "slot"), "--quiet")
+    assert r.code == 0, (r.code, r.err)
+    result = verify_glb(tmp_path / "slot" / "motion.glb")
+    assert result["contacts"] == [], result["contacts"][:5]
 
 
 def test_a_goal_that_touches_a_rail_is_pushed_clear_and_plans(tmp_path: Path) -> None:
