@@ -221,3 +221,40 @@ def test_a_rust_panic_is_an_exception_and_the_interpreter_carries_on() -> None:
     assert type(box["e"]).__name__ == "PanicException"
     result = manikin.plan(manikin.Task.load(EXAMPLES / "walk-around.toml"), threads=1)
     assert result.solved and result.verified
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="counts threads through /proc")
+def test_concurrent_plans_share_one_pool_and_agree() -> None:
+    """Eight Python threads planning at once, asking for 1000 workers each: the workers are one
+    shared pool per thread count, capped at the cores, so the process never holds more than a
+    few dozen threads (before: a pool per call); every plan gives the same bytes."""
+    import os
+    import threading
+
+    task = manikin.Task.load(EXAMPLES / "walk-around.toml")
+    cores = os.cpu_count() or 1
+    outs: list[str] = []
+    peak = 0
+    done = threading.Event()
+
+    def watch() -> None:
+        nonlocal peak
+        while not done.is_set():
+            peak = max(peak, len(os.listdir("/proc/self/task")))
+            done.wait(0.01)
+
+    def one() -> None:
+        outs.append(manikin.plan(task, threads=1000).motion_json())
+
+    watcher = threading.Thread(target=watch)
+    watcher.start()
+    workers = [threading.Thread(target=one) for _ in range(8)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    done.set()
+    watcher.join()
+    assert len(outs) == 8 and len(set(outs)) == 1
+    # The main thread, the watcher, 8 callers with their planner threads, and the shared workers.
+    assert peak <= 2 + 2 * 8 + 2 * cores + 4, (peak, cores)

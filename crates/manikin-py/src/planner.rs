@@ -271,15 +271,43 @@ pub fn plan(
     run(py, problem, settings, threads, progress)
 }
 
-/// Panics with `message` on a worker of a thread pool like the planner's, the GIL released, as
-/// a planner bug would. It exists so that a test can show that a Rust panic reaches Python as
+/// The worker pool of `threads` threads (0, or more than the machine has cores: one per core),
+/// made once and shared by every plan that asks for that many, whichever Python thread calls:
+/// concurrent calls queue their work on the same workers instead of each starting its own (at
+/// most one pool per thread count, so no more threads in all than a few times the cores).
+fn shared_pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = if threads == 0 {
+        cores
+    } else {
+        threads.min(cores)
+    };
+    let mut pools = POOLS
+        .get_or_init(|| Mutex::new(HashMap::new()))
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = pools.get(&threads) {
+        return Ok(p.clone());
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("manikin-worker-{i}"))
+        .build()
+        .map_err(|e| bad_argument(format!("cannot start {threads} threads: {e}")))?;
+    let pool = Arc::new(pool);
+    pools.insert(threads, pool.clone());
+    Ok(pool)
+}
+
+/// Panics with `message` on a worker of the planner's shared two-thread pool, the GIL released,
+/// as a planner bug would. It exists so that a test can show that a Rust panic reaches Python as
 /// an exception (`pyo3_runtime.PanicException`) and the interpreter, and the next plan, carry on.
 #[pyfunction]
 pub fn _panic_for_tests(py: Python<'_>, message: String) -> PyResult<()> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .map_err(|e| bad_argument(format!("cannot start 2 threads: {e}")))?;
+    let pool = shared_pool(2)?;
     py.detach(move || {
         pool.install(|| {
             rayon::join(|| (), || -> () { panic!("{message}") });
@@ -297,13 +325,7 @@ pub(crate) fn run(
     progress: Option<&PlanProgress>,
 ) -> PyResult<PlanResult> {
     let prog = progress.map(|p| p.inner.clone()).unwrap_or_default();
-    // No more workers than the machine has cores: more only cost (0: one per core).
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = threads.min(cores);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| bad_argument(format!("cannot start {threads} threads: {e}")))?;
+    let pool = shared_pool(threads)?;
     let (p, s) = (problem.clone(), settings.clone());
     let inner = py.detach(move || pool.install(|| plan_with(&p, &s, &prog)));
     Ok(PlanResult {
