@@ -94,6 +94,14 @@ VALUES = st.one_of(
 )
 
 
+def _edit(data: bytes, edits: list[tuple[int, bytes]]) -> bytes:
+    """`data` with each `(at, piece)` written over it at `at`."""
+    out = bytearray(data)
+    for at, piece in edits:
+        out[at : at + len(piece)] = piece
+    return bytes(out)
+
+
 def _load(path: Path, overrides: dict[str, str] | None = None) -> None:
     """Loads and checks a task: accepted, or a manikin error."""
     try:
@@ -123,11 +131,8 @@ def test_overrides_never_escape_as_anything_but_a_manikin_error(overrides: dict[
     )
 )
 def test_mutated_task_files_never_escape(tmp_path: Path, edits: list[tuple[int, bytes]]) -> None:
-    data = bytearray(BASE.encode())
-    for at, piece in edits:
-        data[at : at + len(piece)] = piece
     path = tmp_path / "t.toml"
-    path.write_bytes(bytes(data))
+    path.write_bytes(_edit(BASE.encode(), edits))
     _load(path)
 
 
@@ -162,13 +167,6 @@ def test_random_and_mutated_meshes_never_escape(tmp_path: Path, ext: str, data: 
     task = tmp_path / "t.toml"
     task.write_text(MESH_TASK.format(file=f"m.{ext}"))
     _load(task)
-
-
-def _edit(data: bytes, edits: list[tuple[int, bytes]]) -> bytes:
-    out = bytearray(data)
-    for at, piece in edits:
-        out[at : at + len(piece)] = piece
-    return bytes(out)
 
 
 @pytest.fixture(scope="module")

@@ -107,15 +107,7 @@ fn ik_reaches_random_reachable_targets_within_limits() {
             attempts: 8,
             ..Default::default()
         };
-        let r = solve(
-            &fig,
-            &root,
-            &rest,
-            &targets,
-            &opts,
-            &mut |_| true,
-            &|_, _| 0.0,
-        );
+        let r = solve(&fig, &root, &rest, &targets, &opts, &mut |_| true);
         assert!(
             fig.limit_violations(&r.q).is_empty(),
             "trial {trial}: limits violated"
@@ -155,7 +147,7 @@ fn ik_reports_the_residual_of_an_unreachable_target() {
         attempts: 3,
         ..Default::default()
     };
-    let r = solve(&fig, &root, &rest, &[t], &opts, &mut |_| true, &|_, _| 0.0);
+    let r = solve(&fig, &root, &rest, &[t], &opts, &mut |_| true);
     assert!(!r.converged);
     // The arm reaches about 0.9 m from the root at most (spine, clavicle, arm, hand).
     assert!(
@@ -195,15 +187,7 @@ fn comfortable_ik_keeps_joints_away_from_their_limits() {
                 comfort,
                 ..Default::default()
             };
-            solve(
-                &fig,
-                &root,
-                &rest,
-                &targets,
-                &opts,
-                &mut |_| true,
-                &|_, _| 0.0,
-            )
+            solve(&fig, &root, &rest, &targets, &opts, &mut |_| true)
         };
         let (first, comfy) = (solve_with(false), solve_with(true));
         if !(first.accepted && comfy.accepted) {
@@ -305,9 +289,9 @@ fn discomfort_is_the_share_of_the_range_and_its_slope_its_derivative() {
 /// without it, on each of several reachable hand positions in front of the body.
 #[test]
 fn the_effort_term_finds_postures_that_hold_a_load_more_easily() {
-    use manikin::ids::DofId;
+    use manikin::kinematics::ik::solve_with_effort;
     use manikin::model::Sex;
-    use manikin::strength::{required_torque, Load, StrengthModel};
+    use manikin::strength::{effort as strength_effort, Load, StrengthModel};
     let fig = build_human(&BodyParameters::default()).expect("human");
     let model = StrengthModel::default_human(&fig, Sex::Male, 73.0, 1.741, 50.0);
     let root = fig.standing_root(0.0, 0.0, 0.0).transform();
@@ -318,14 +302,7 @@ fn the_effort_term_finds_postures_that_hold_a_load_more_easily() {
         point_m: fig.link(hand).tip_m,
         force_n: Vec3::new(0.0, 0.0, -12.0 * 9.81),
     }];
-    let effort = |data: &KinematicsData, q: &[f64]| {
-        let mut tau = vec![0.0; fig.dof_count()];
-        required_torque(&fig, data, &load, &mut tau);
-        (0..fig.dof_count())
-            .filter_map(|i| model.utilization(DofId::from_index(i), q[i], tau[i]))
-            .map(|u| u * u)
-            .sum::<f64>()
-    };
+    let effort = |data: &KinematicsData, q: &[f64]| strength_effort(&fig, &model, data, q, &load);
     let mut data = KinematicsData::new(&fig);
     let mut lower = 0;
     let places = [
@@ -347,16 +324,8 @@ fn the_effort_term_finds_postures_that_hold_a_load_more_easily() {
             comfort: true,
             ..Default::default()
         };
-        let plain = solve(
-            &fig,
-            &root,
-            &rest,
-            &targets,
-            &opts,
-            &mut |_| true,
-            &|_, _| 0.0,
-        );
-        let eased = solve(&fig, &root, &rest, &targets, &opts, &mut |_| true, &effort);
+        let plain = solve(&fig, &root, &rest, &targets, &opts, &mut |_| true);
+        let eased = solve_with_effort(&fig, &root, &rest, &targets, &opts, &mut |_| true, &effort);
         assert!(plain.converged && eased.converged, "place {k}");
         let measure = |q: &[f64], data: &mut KinematicsData| {
             forward_kinematics(&fig, &root, q, data);

@@ -136,13 +136,14 @@ struct Problem<'a> {
     opts: &'a IkOptions,
     /// Push away from the ends of the ranges while descending.
     push: bool,
-    /// The effort of holding a posture, added to its [`discomfort`] (see [`solve`]).
+    /// The effort of holding a posture, added to its [`discomfort`] (see [`solve_with_effort`]).
     effort: &'a Effort<'a>,
 }
 
 /// The effort of holding the posture whose kinematics are given, with its joint angles: the
-/// caller's measure of how hard the posture is to hold (the strength model's, for a task), added
-/// to the [`discomfort`] when postures are compared and descended; `&|_, _| 0.0` for none.
+/// caller's measure of how hard the posture is to hold (for a task, the strength model's,
+/// [`crate::strength::effort`]), added to the [`discomfort`] when postures are compared and
+/// descended ([`solve_with_effort`]).
 pub type Effort<'a> = dyn Fn(&KinematicsData, &[f64]) -> f64 + 'a;
 
 /// Step of the effort's finite-difference gradient in [`settle`] (rad).
@@ -418,10 +419,30 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
 /// Solves for joint angles that reach `targets`, starting from `q0`, within joint limits.
 /// `accept` is asked about every converged posture; the first it accepts is returned (with
 /// `opts.comfort`: every attempt runs, each converged posture is settled down its
-/// [`discomfort`] plus `effort` and the accepted one of least such cost is returned). When none
-/// is accepted, the converged posture nearest `q0` is returned with `accepted = false`; when
-/// none converged, the attempt with the smallest residual.
+/// [`discomfort`] and the accepted one of least discomfort is returned). When none is accepted,
+/// the converged posture nearest `q0` is returned with `accepted = false`; when none converged,
+/// the attempt with the smallest residual.
 pub fn solve(
+    figure: &Figure,
+    world_from_root: &Transform,
+    q0: &[f64],
+    targets: &[IkTarget],
+    opts: &IkOptions,
+    accept: &mut dyn FnMut(&[f64]) -> bool,
+) -> IkResult {
+    solve_with_effort(
+        figure,
+        world_from_root,
+        q0,
+        targets,
+        opts,
+        accept,
+        &|_, _| 0.0,
+    )
+}
+
+/// [`solve`], with `effort` added to the discomfort wherever postures are compared and settled.
+pub fn solve_with_effort(
     figure: &Figure,
     world_from_root: &Transform,
     q0: &[f64],

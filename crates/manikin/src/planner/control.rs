@@ -333,11 +333,8 @@ fn branch_tries(
                 f.stats.iter_mut().for_each(|x| x.attempt = attempt);
                 let reached = f.stats.len();
                 stats.groups.extend(std::mem::take(&mut f.stats));
-                let late = run.deadline.is_some_and(|d| Instant::now() > d)
-                    || run
-                        .progress
-                        .cancel_flag()
-                        .load(std::sync::atomic::Ordering::Relaxed);
+                let late =
+                    run.deadline.is_some_and(|d| Instant::now() > d) || run.progress.is_cancelled();
                 // The failure reported is the try's that got farthest through the branch (the
                 // earliest of those): a later try's stricter look-ahead may fail sooner, at a
                 // group the report's rule got past.
@@ -357,18 +354,8 @@ fn branch_tries(
 /// The plan's totals: cells and checks over every stage, and the DOFs that move (the root's
 /// three when it walks).
 fn totals(stats: &mut PlanStats, problem: &Problem, root_moves: bool) {
-    stats.cells_evaluated = stats
-        .planar
-        .iter()
-        .chain(&stats.groups)
-        .map(|s| s.cells_evaluated)
-        .sum();
-    stats.collision_checks = stats
-        .planar
-        .iter()
-        .chain(&stats.groups)
-        .map(|s| s.collision_checks)
-        .sum();
+    stats.cells_evaluated = stats.stage_sum(|s| s.cells_evaluated);
+    stats.collision_checks = stats.stage_sum(|s| s.collision_checks);
     stats.dofs_moved = problem
         .start
         .q
@@ -387,13 +374,14 @@ pub const MAX_SCHEMES: usize = 6;
 /// Regrouping (report section 13, DESIGN 13): when the task's own grouping ends with no path
 /// because a group's start or goal is blocked or its free space disconnected (the earlier
 /// groups' paths, or the later groups still at their start, leave it no way), the plan is tried
-/// again with the planned branches in other orders, up to [`MAX_SCHEMES`] schemes in all: first
-/// those that plan the failing branch later (a trunk that must lean once the head has ducked),
-/// then the others, each order in the sequence of the task's. Each scheme plans from scratch
-/// under the same work budgets; the first that solves with a motion that passes the final exact
-/// check is kept (a task's own scheme whose motion fails that check is regrouped too), and a
-/// failure that regrouping cannot help (a budget, strength, a cancel) ends the plan. `PlanStats::schemes` records every
-/// scheme tried and how it ended; when none solves, the task's own scheme's failure is returned.
+/// again with other schemes ([`other_schemes`]: other branch orders, the failing branch later
+/// first, and the failing group merged with a neighbour), up to [`MAX_SCHEMES`] in all. Each
+/// scheme plans from scratch under the same work budgets; the first that solves with a motion
+/// that passes the final exact check is kept (a task's own scheme whose motion fails that check
+/// is regrouped too), and a failure that regrouping cannot help (a budget, strength, a cancel)
+/// ends the plan.
+/// `PlanStats::schemes` records every scheme tried and how it ended; when none solves, the
+/// task's own scheme's failure is returned.
 pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     if let Some(r) = ends_in_contact(problem) {
         return r;
@@ -666,13 +654,7 @@ fn scheme_try(problem: &Problem, result: &PlanResult) -> SchemeTry {
             }
             _ => result.status.message().unwrap_or_default().to_string(),
         },
-        cells_evaluated: result
-            .stats
-            .planar
-            .iter()
-            .chain(&result.stats.groups)
-            .map(|s| s.cells_evaluated)
-            .sum(),
+        cells_evaluated: result.stats.stage_sum(|s| s.cells_evaluated),
     }
 }
 
@@ -765,19 +747,14 @@ fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> P
         chain: None,
         stats,
     };
-    let stop = || {
-        progress
-            .cancel_flag()
-            .load(std::sync::atomic::Ordering::Relaxed)
-    };
-    if stop() {
+    if progress.is_cancelled() {
         return cancelled("playback", stats);
     }
     let t1 = Instant::now();
     progress.start("playback", 0);
     let played = playback::play(problem, settings, &chain, below, &mut stats);
     progress.finish(!played.verified, 0);
-    if stop() {
+    if progress.is_cancelled() {
         return cancelled("refinement", stats);
     }
     progress.start("refinement", 0);

@@ -22,6 +22,11 @@ use crate::kinematics::{forward_kinematics, KinematicsData};
 pub const MOVING_FRACTION: f64 = 0.05;
 /// A joint is near its limit within this (rad; 5 degrees).
 pub const NEAR_LIMIT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+/// Whether `q` is within [`NEAR_LIMIT_RAD`] of either end of `dof`'s range.
+pub fn near_limit(dof: &crate::model::Dof, q: f64) -> bool {
+    q - dof.lower_rad < NEAR_LIMIT_RAD || dof.upper_rad - q < NEAR_LIMIT_RAD
+}
 /// A limb counts as moving in the motion when one of its DOFs travels more than this (rad; 1
 /// degree in all).
 pub const LIMB_TRAVEL_RAD: f64 = std::f64::consts::PI / 180.0;
@@ -228,10 +233,7 @@ pub fn quality(problem: &Problem, motion: &Motion) -> Quality {
     let dof_peak: Vec<f64> = (0..fig.dof_count())
         .map(|d| speed.iter().map(|v| v[d].abs()).fold(0.0, f64::max))
         .collect();
-    let near = |d: usize, q: f64| {
-        let dof = &fig.dofs()[d];
-        q - dof.lower_rad < NEAR_LIMIT_RAD || dof.upper_rad - q < NEAR_LIMIT_RAD
-    };
+    let near = |d: usize, q: f64| near_limit(&fig.dofs()[d], q);
     let at_ends: Vec<bool> = (0..fig.dof_count())
         .map(|d| n > 0 && (near(d, frames[0].q[d]) || near(d, frames[n - 1].q[d])))
         .collect();

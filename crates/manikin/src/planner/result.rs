@@ -75,6 +75,11 @@ impl Progress {
         &self.cancelled
     }
 
+    /// Whether [`Progress::cancel`] was called.
+    pub fn is_cancelled(&self) -> bool {
+        self.cancelled.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
     /// A copy of the stages so far.
     pub fn snapshot(&self) -> Vec<ProgressEntry> {
         self.stages.lock().map(|s| s.clone()).unwrap_or_default()
@@ -234,6 +239,13 @@ pub struct PlanStats {
     /// Time of the playback phase, verification included (s); not serialized.
     #[serde(skip)]
     pub playback_time_s: f64,
+}
+
+impl PlanStats {
+    /// The sum of `f` over every stage: the planar one, if any, and each group's.
+    pub fn stage_sum(&self, f: impl Fn(&StageStats) -> u64) -> u64 {
+        self.planar.iter().chain(&self.groups).map(f).sum()
+    }
 }
 
 /// One grouping scheme a plan tried ([`PlanStats::schemes`]).

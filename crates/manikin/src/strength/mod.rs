@@ -1,7 +1,7 @@
 //! Strength (report section 11; DESIGN 9): the static torque a posture requires at every DOF.
 //!
-//! Entry points: [`required_torque`], [`Load`], [`held_loads`], [`capacity`] (the strength
-//! model: how much torque each DOF can give).
+//! Entry points: [`required_torque`], [`effort`], [`Load`], [`held_loads`], [`capacity`] (the
+//! strength model: how much torque each DOF can give).
 //!
 //! The required torque is what the joints must supply to hold the figure still against gravity
 //! and the loads: the gradient of the potential energy, `tau = dV/dq`, with
@@ -74,6 +74,27 @@ pub fn required_torque(figure: &Figure, data: &KinematicsData, loads: &[Load], t
         let p = data.world_point(load.link, load.point_m);
         add(load.link, p, load.force_n);
     }
+}
+
+/// The effort of holding the posture in `data` (angles `q`) with `loads`: the sum over the DOFs
+/// with data in `model` of the square of their utilization, the static torque the posture needs
+/// ([`required_torque`]) over the capacity at its angle. The report's section 11.4 names Lee et
+/// al.'s *available torque* heuristic (Lee, Wei, Zhao & Badler 1990, "Strength guided motion",
+/// Computer Graphics 24(4)): prefer the posture with the most torque in reserve; the square
+/// spreads the load over the joints rather than letting one carry it near its capacity.
+pub fn effort(
+    figure: &Figure,
+    model: &StrengthModel,
+    data: &KinematicsData,
+    q: &[f64],
+    loads: &[Load],
+) -> f64 {
+    let mut tau = vec![0.0; figure.dof_count()];
+    required_torque(figure, data, loads, &mut tau);
+    (0..figure.dof_count())
+        .filter_map(|i| model.utilization(crate::ids::DofId::from_index(i), q[i], tau[i]))
+        .map(|u| u * u)
+        .sum()
 }
 
 /// The potential energy (J) of the posture in `data` with `loads` (constant forces): gravity of

@@ -14,7 +14,7 @@ use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
 use crate::scene::Scene;
-use crate::strength::{held_loads, required_torque, Load, StrengthModel, GRAVITY_M_S2};
+use crate::strength::{effort, held_loads, Load, StrengthModel, GRAVITY_M_S2};
 
 /// An end's inverse-kinematics problem and what the solver found.
 #[derive(Clone, Debug, PartialEq)]
@@ -225,36 +225,9 @@ const RETRY_SEED: u64 = 0x5eed_f1e5;
 /// Most refused postures an end tries to push clear of contacts.
 const MAX_CLEARED: usize = 24;
 
-/// Weight of a posture's effort ([`effort`]) against its discomfort in the goal inverse
-/// kinematics.
+/// Weight of a posture's effort ([`crate::strength::effort`]) against its discomfort in the
+/// ends' inverse kinematics.
 const EFFORT_WEIGHT: f64 = 2.0;
-
-/// The effort of holding the posture in `data` (angles `q`) with `loads`: the sum over the DOFs
-/// with strength data of the square of their utilization, the static torque the posture needs
-/// over the capacity at its angle. The report's section 11.4 names Lee et al.'s *available
-/// torque* heuristic (Lee, Wei, Zhao & Badler 1990, "Strength guided motion", Computer Graphics
-/// 24(4)): prefer the posture with the most torque in reserve; the square spreads the load over
-/// the joints rather than letting one carry it near its capacity.
-fn effort(
-    figure: &Figure,
-    strength: &StrengthModel,
-    data: &KinematicsData,
-    q: &[f64],
-    loads: &[Load],
-) -> f64 {
-    let mut tau = vec![0.0; figure.dof_count()];
-    required_torque(figure, data, loads, &mut tau);
-    figure
-        .dofs()
-        .iter()
-        .enumerate()
-        .filter_map(|(i, _)| {
-            let d = crate::ids::DofId::from_index(i);
-            strength.utilization(d, q[i], tau[i])
-        })
-        .map(|u| u * u)
-        .sum()
-}
 
 /// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
 /// free of collision in `world`; the configuration takes the solution (or the best attempt).
@@ -313,7 +286,7 @@ fn solve_targets(
         EFFORT_WEIGHT * effort(figure, strength, data, q, &loads(data))
     };
     let mut solve = |opts: &IkOptions| {
-        ik::solve(
+        ik::solve_with_effort(
             figure,
             &root_t,
             &config.q,
@@ -347,8 +320,9 @@ fn solve_targets(
     }
     // Of the accepted postures, one the figure can reach from `from` (the start, for the goal of
     // a figure that stands still) along the straight line between their angles, where there is
-    // one: the most comfortable of those whose line is least blocked. A goal past an obstacle the start is behind (the
-    // head under a rail it stands behind) is comfortable but may have no path to it at all.
+    // one: the most comfortable of those whose line is least blocked. A goal past an obstacle
+    // the start is behind (the head under a rail it stands behind) is comfortable but may have
+    // no path to it at all.
     if let (Some(from), true) = (how.from, result.accepted_all.len() > 1) {
         let mut blocked = |q: &[f64]| {
             let mut c = config.clone();

@@ -12,15 +12,16 @@
 //! straight line from the start posture to the goal's and away from the ends of their ranges.
 //! Where that bends a joint near a limit on the way, the route is followed once more with each
 //! hand's orientation let stray up to [`ORIENTATION_SLACK_RAD`] from the even turn, and the
-//! following that spends less time near the limits is kept. A route is kept only when every posture and every step between is free under the
-//! refinement's rule (the margin, and no DOF's utilization over the played peak).
+//! following that spends less time near the limits is kept. A route is kept only when every
+//! posture and every step between is free under the refinement's rule (the margin, and no
+//! DOF's utilization over the played peak).
 
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::super::problem::Problem;
-use super::super::quality::{hand_links, NEAR_LIMIT_RAD};
+use super::super::quality::{hand_links, near_limit};
 use super::Checker;
 use crate::cspace::Config;
 use crate::geometry::{Quat, Vec3};
@@ -233,13 +234,10 @@ pub(super) fn route(
     None
 }
 
-/// How many postures of `path` have one of `dofs` within [`NEAR_LIMIT_RAD`] of a limit that it
+/// How many postures of `path` have one of `dofs` near a limit ([`near_limit`]) that it
 /// is not within at the start or the goal (the time the route itself spends there).
 fn near_limit_postures(fig: &crate::model::Figure, dofs: &[DofId], path: &[Config]) -> usize {
-    let near = |d: &DofId, c: &Config| {
-        let (dof, q) = (fig.dof(*d), c.q[d.index()]);
-        q - dof.lower_rad < NEAR_LIMIT_RAD || dof.upper_rad - q < NEAR_LIMIT_RAD
-    };
+    let near = |d: &DofId, c: &Config| near_limit(fig.dof(*d), c.q[d.index()]);
     let (Some(first), Some(last)) = (path.first(), path.last()) else {
         return 0;
     };

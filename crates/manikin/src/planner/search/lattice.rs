@@ -101,17 +101,7 @@ impl<W: Send> Lattice<'_, W> {
         let f = (self.free)(&mut self.ws, &self.point);
         self.stats.nodes_evaluated += 1;
         self.stats.nodes_free += f as u64;
-        if self.stats.nodes_evaluated >= self.limits.max_evaluated {
-            self.out_of_work = true;
-        }
-        if self.stats.nodes_evaluated % 512 == 0 {
-            self.poll_cancel();
-            if let Some(d) = self.limits.deadline {
-                if Instant::now() > d {
-                    self.out_of_time = true;
-                }
-            }
-        }
+        self.check_limits(self.stats.nodes_evaluated % 512 == 0);
         self.state.insert(idx, f);
         f
     }
@@ -157,18 +147,18 @@ impl<W: Send> Lattice<'_, W> {
             self.stats.nodes_evaluated += 1;
             self.stats.nodes_free += f as u64;
         }
+        self.check_limits(true);
+    }
+
+    /// Notes a spent work budget (counted exactly, after every evaluation) and, when `poll`, a
+    /// cancel or a passed deadline (read every so often: they cost a clock read or an atomic).
+    fn check_limits(&mut self, poll: bool) {
         if self.stats.nodes_evaluated >= self.limits.max_evaluated {
             self.out_of_work = true;
         }
-        self.poll_cancel();
-        if let Some(d) = self.limits.deadline {
-            if Instant::now() > d {
-                self.out_of_time = true;
-            }
+        if !poll {
+            return;
         }
-    }
-
-    fn poll_cancel(&mut self) {
         if self
             .limits
             .cancel
@@ -176,9 +166,13 @@ impl<W: Send> Lattice<'_, W> {
         {
             self.cancelled = true;
         }
+        if self.limits.deadline.is_some_and(|d| Instant::now() > d) {
+            self.out_of_time = true;
+        }
     }
 
-    /// Whether the search must stop: its work budget is spent or its deadline passed.
+    /// Whether the search must stop: its work budget is spent, its deadline passed or the
+    /// caller cancelled.
     pub(super) fn stopped(&self) -> bool {
         self.out_of_time || self.out_of_work || self.cancelled
     }

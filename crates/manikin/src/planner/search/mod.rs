@@ -266,54 +266,48 @@ fn goal_node<W: Send>(lat: &mut Lattice<W>, axes: &[Axis], goal: &[f64]) -> Vec<
     if lat.is_free(&nearest) {
         return nearest;
     }
-    // Each axis's nodes on either side of the goal (one where the goal is on a node).
-    let sides: Vec<Vec<usize>> = axes
+    // The axes where the goal lies between two nodes, with the node on its other side.
+    let split: Vec<(usize, usize)> = axes
         .iter()
         .zip(goal)
         .zip(&nearest)
-        .map(|((a, x), n)| {
+        .enumerate()
+        .filter_map(|(k, ((a, x), n))| {
             let off = a.diff(a.value(*n), *x);
             if off.abs() <= 1e-9 || a.nodes < 2 {
-                return vec![*n];
+                return None;
             }
             let other = if off > 0.0 {
                 (*n + 1 < a.nodes || a.periodic()).then(|| (*n + 1) % a.nodes)
             } else {
                 (*n > 0 || a.periodic()).then(|| (*n + a.nodes - 1) % a.nodes)
             };
-            std::iter::once(*n).chain(other).collect()
+            other.map(|o| (k, o))
         })
         .collect();
-    let mut corners: Vec<(f64, Vec<usize>)> = Vec::new();
-    let mut pick = vec![0usize; axes.len()];
-    loop {
-        let c: Vec<usize> = pick.iter().zip(&sides).map(|(k, v)| v[*k]).collect();
-        let d: f64 = axes
-            .iter()
-            .zip(goal)
-            .zip(&c)
-            .map(|((a, x), i)| (a.weight * a.diff(*x, a.value(*i))).powi(2))
-            .sum();
-        corners.push((d, c));
-        // The next combination, odometer-wise.
-        let mut k = 0;
-        while k < pick.len() {
-            pick[k] += 1;
-            if pick[k] < sides[k].len() {
-                break;
+    // The cell's other corners (each subset of those axes moved across), nearest the goal first.
+    let mut corners: Vec<(f64, Vec<usize>)> = (1..1usize << split.len())
+        .map(|mask| {
+            let mut c = nearest.clone();
+            for (bit, (k, o)) in split.iter().enumerate() {
+                if mask >> bit & 1 == 1 {
+                    c[*k] = *o;
+                }
             }
-            pick[k] = 0;
-            k += 1;
-        }
-        if k == pick.len() {
-            break;
-        }
-    }
+            let d: f64 = axes
+                .iter()
+                .zip(goal)
+                .zip(&c)
+                .map(|((a, x), i)| (a.weight * a.diff(*x, a.value(*i))).powi(2))
+                .sum();
+            (d, c)
+        })
+        .collect();
     corners.sort_by(|a, b| a.0.total_cmp(&b.0));
     corners
         .into_iter()
         .map(|(_, c)| c)
-        .find(|c| *c != nearest && lat.is_free(c))
+        .find(|c| lat.is_free(c))
         .unwrap_or(nearest)
 }
 
