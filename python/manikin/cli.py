@@ -63,9 +63,10 @@ def _print_check(console: Console, report: CheckReport) -> None:
     console.print(f"[bold]{_t(d['task'])}[/bold]  ({_t(d['file'])})")
     if d["description"]:
         console.print(f"  {_t(d['description'])}")
+    pelvis = f"{fig['root_dofs']} of the pelvis's own, {'free' if fig['root_free'] else 'fixed'}"
     console.print(
-        f"figure: {fig['model']}, {fig['links']} links, {fig['dofs']} DOFs "
-        f"(+3 planar root), stature {fig['stature_m']:.3f} m, mass {fig['mass_kg']:.1f} kg, {fig['sex']}"
+        f"figure: {fig['model']}, {fig['links']} links, {fig['dofs']} DOFs ({pelvis}; "
+        f"+3 planar root), stature {fig['stature_m']:.3f} m, mass {fig['mass_kg']:.1f} kg, {fig['sex']}"
     )
     scene = Table(title="scene", show_edge=False, header_style="bold")
     for col in ("object", "shape", "position (m)", "holdable", "mass (kg)"):
@@ -79,6 +80,14 @@ def _print_check(console: Console, report: CheckReport) -> None:
     console.print(scene)
     if d["holds"]:
         console.print("holds: " + ", ".join(f"{_t(o)} in {_t(link)}" for o, link in d["holds"]))
+    if d["held_in_world"]:
+        console.print(
+            "held in the world: "
+            + ", ".join(
+                f"{_t(link)} at ({', '.join(f'{x:.3f}' for x in at)})" + (", turned as it starts" if turned else "")
+                for link, at, turned in d["held_in_world"]
+            )
+        )
     groups = Table(title="branches and Cspace groups", show_edge=False, header_style="bold")
     for col in ("branch", "planned", "group", "DOFs", "moves"):
         groups.add_column(col)
@@ -86,7 +95,7 @@ def _print_check(console: Console, report: CheckReport) -> None:
         for i, g in enumerate(b["groups"]):
             groups.add_row(
                 _t(b["name"]) if i == 0 else "",
-                ("yes" if b["planned"] else "rides") if i == 0 else "",
+                ("yes" if b["planned"] else "held" if b["held"] else "rides") if i == 0 else "",
                 _t(g["name"]),
                 f"{len(g['dofs'])}: " + _t(", ".join(g["dofs"])),
                 _t(", ".join(g["moved_links"])),
@@ -302,6 +311,9 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     if result.status == "budget_exhausted":
         _print_error(result.message or "the budget ran out")
         return exitcodes.BUDGET
+    if result.status == "hold_not_kept":
+        _print_error(result.message or "a hold cannot be kept")
+        return exitcodes.HOLD_NOT_KEPT
     if not result.solved:
         _print_error(result.message or "no path")
         return exitcodes.NO_PATH

@@ -39,6 +39,10 @@ BUDGET = 15
 """Planning stopped on its budget before it found a path or showed there is none: a search
 evaluated ``planner.max_cells_evaluated`` cells, or the optional wall-clock limit
 ``planner.time_budget_s`` ran out (the message says which, and in which group)."""
+HOLD_NOT_KEPT = 16
+"""Planning: a hand or foot held in the world (``[[holds]]`` with ``place`` / ``place_m``, or a
+foot of a standing figure) cannot stay on its hold at the start, the goal or a frame (the message
+names the hold, where, and by how much it misses)."""
 
 TABLE = [
     (OK, "valid"),
@@ -57,4 +61,5 @@ TABLE = [
     (NO_PLAYER, "view: the browser player is not built (run scripts/setup)"),
     (IO, "a file could not be read or written (permissions, full disk): the message names it"),
     (BUDGET, "plan: the budget (cells, or the optional wall-clock limit) ran out before a path was found"),
+    (HOLD_NOT_KEPT, "plan: a held hand or foot cannot stay on its hold (names the hold and where)"),
 ]

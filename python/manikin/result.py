@@ -10,6 +10,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+MOTION_VERSION = 2
+"""The ``motion.json`` version this manikin reads and writes (2: the root is the pelvis's full
+pose, ``[x_m, y_m, z_m, heading_deg, pitch_deg, roll_deg]``, and the file lists the holds)."""
 RENDER_PERCENTS = (0, 25, 50, 75, 100)
 """Where in the motion the report's renders are drawn (per cent of its duration)."""
 REPORT_FILES = (
@@ -67,8 +70,11 @@ def open_result(directory: str | Path, require_glb: bool = True) -> ResultDir:
         raise NotAResultError(f"`{js}` is nested too deeply to be a manikin motion file") from None
     if not isinstance(motion, dict) or motion.get("format") != "manikin.motion":
         raise NotAResultError(f"`{js}` is not a manikin motion file (its `format` is not manikin.motion)")
-    if motion.get("version") != 1:
-        raise NotAResultError(f"`{js}` has version {motion.get('version')!r}; this manikin reads version 1")
+    if motion.get("version") != MOTION_VERSION:
+        raise NotAResultError(
+            f"`{js}` has version {motion.get('version')!r}; this manikin reads version {MOTION_VERSION}"
+            " (plan the task again to rewrite it)"
+        )
     problem = _shape_problem(motion)
     if problem:
         raise NotAResultError(f"`{js}` is not what `manikin plan` writes: {problem}")
@@ -223,7 +229,7 @@ def _shape_problem(motion: dict[str, Any]) -> str | None:
         why = _numbers(f.get("q_deg"), n)
         if why:
             return f"`frames[{i}].q_deg` {why} (the file lists {n} DOFs)"
-        if "root" in f and (why := _numbers(f["root"], 4)):
+        if "root" in f and (why := _numbers(f["root"], 6)):
             return f"`frames[{i}].root` {why}"
         for k in ("clearance_m", "obstacle_clearance_m", "floor_clearance_m"):
             if k in f and f[k] is not None and not _number(f[k]):

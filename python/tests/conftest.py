@@ -13,7 +13,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
-EXAMPLE_NAMES = ["two-apertures", "shelf-lift", "shelf-lift-other", "walk-around"]
+EXAMPLE_NAMES = ["two-apertures", "shelf-lift", "shelf-lift-other", "walk-around", "low-reach"]
 
 
 @dataclass

@@ -20,7 +20,8 @@ def test_task_load_and_check() -> None:
     assert task.name == "shelf-lift"
     report = task.check()
     assert report.valid and report.problems == []
-    assert task.start_q.shape == (39,) and task.goal_q.shape == (39,)
+    # 39 joint DOFs and the pelvis's 3 of its free root
+    assert task.start_q.shape == (42,) and task.goal_q.shape == (42,)
     assert [o["name"] for o in task.scene()["objects"]] == ["chest", "box_left", "box_right"]
 
 
@@ -42,6 +43,7 @@ def test_overrides_change_the_figure() -> None:
 
 FIG = manikin.Figure.human()
 LIMITS = FIG.limits
+N = len(FIG.dof_names)
 
 
 def _q(fractions: list[float]) -> np.ndarray:
@@ -50,7 +52,7 @@ def _q(fractions: list[float]) -> np.ndarray:
 
 
 unit = st.floats(0.0, 1.0, allow_nan=False)
-postures = st.lists(unit, min_size=39, max_size=39)
+postures = st.lists(unit, min_size=N, max_size=N)
 
 
 @settings(max_examples=40, deadline=None)
@@ -79,7 +81,7 @@ def test_segment_lengths_do_not_change_with_posture(fr: list[float]) -> None:
 
 def test_point_jacobian_matches_finite_differences_through_the_api() -> None:
     rng = np.random.default_rng(1)
-    q = _q(list(rng.uniform(0, 1, 39)))
+    q = _q(list(rng.uniform(0, 1, N)))
     point = (0.0, 0.0, -0.05)
     j = FIG.point_jacobian(q, "hand_r", point)
     i = FIG.link_names.index("hand_r")
@@ -89,17 +91,17 @@ def test_point_jacobian_matches_finite_differences_through_the_api() -> None:
         return t[:3, :3] @ np.asarray(point) + t[:3, 3]
 
     h = 1e-6
-    fd = np.stack([(where(q + h * e) - where(q - h * e)) / (2 * h) for e in np.eye(39)], axis=1)
+    fd = np.stack([(where(q + h * e) - where(q - h * e)) / (2 * h) for e in np.eye(N)], axis=1)
     assert np.abs(fd - j).max() < 1e-7
 
 
 def test_bad_arrays_are_refused() -> None:
-    with pytest.raises(manikin.ManikinError, match="39 DOFs"):
+    with pytest.raises(manikin.ManikinError, match=f"{N} DOFs"):
         FIG.forward_kinematics(np.zeros(3))
     with pytest.raises(manikin.ManikinError, match="finite"):
-        FIG.forward_kinematics(np.full(39, np.nan))
+        FIG.forward_kinematics(np.full(N, np.nan))
     # A root or a point that is not finite, or absurdly large, is refused, not turned into NaN.
-    q = np.zeros(39)
+    q = np.zeros(N)
     for root in ((np.nan, 0.0, 0.0), (0.0, np.inf, 0.0), (0.0, 0.0, 1e300)):
         with pytest.raises(manikin.ManikinError, match="root"):
             FIG.forward_kinematics(q, root)
@@ -159,7 +161,7 @@ def test_bad_problems_and_settings_are_refused_with_what_is_wrong() -> None:
     fig = manikin.Figure.human()
     scene = manikin.Scene()
     rest = fig.posture("rest")
-    with pytest.raises(manikin.ManikinError, match="39 DOFs"):
+    with pytest.raises(manikin.ManikinError, match=f"{N} DOFs"):
         manikin.Problem(fig, scene, rest[:5], rest)
     bad = rest.copy()
     bad[3] = np.nan

@@ -61,9 +61,9 @@ def test_bvh_round_trip_gives_the_joint_angles(result: Path) -> None:
         "Xposition",
         "Yposition",
         "Zposition",
+        "Yrotation",
         "Zrotation",
         "Xrotation",
-        "Yrotation",
     ]
 
     frames = motion["frames"]

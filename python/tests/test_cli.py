@@ -31,7 +31,7 @@ def test_every_example_checks(name: str) -> None:
 
 def test_check_prints_figure_scene_and_groups() -> None:
     r = run_cli("check", str(EXAMPLES / "two-apertures.toml"))
-    assert "18 links, 39 DOFs" in r.out
+    assert "18 links, 42 DOFs (3 of the pelvis's own, free" in r.out
     assert "stature 1.741 m" in r.out and "mass 73.0 kg" in r.out
     assert "wall_middle" in r.out
     assert "arm_l.2" in r.out and "3: shoulder_l_flexion" in r.out
@@ -42,7 +42,10 @@ def test_json_output_has_the_same_content() -> None:
     assert r.code == 0
     d = json.loads(r.out)
     rep = d["report"]
-    assert rep["valid"] and rep["figure"]["dofs"] == 39
+    assert rep["valid"] and rep["figure"]["dofs"] == 42 and rep["figure"]["root_dofs"] == 3
+    # standing: both feet held where they start, the legs held (solved, not planned)
+    assert [h[0] for h in rep["held_in_world"]] == ["foot_l", "foot_r"]
+    assert [b["name"] for b in rep["branches"] if b["held"]] == ["leg_l", "leg_r"]
     assert rep["moving_dofs"] > 20
     assert [b["name"] for b in rep["branches"] if b["planned"]] == ["torso", "arm_l", "arm_r"]
 

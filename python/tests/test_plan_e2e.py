@@ -168,8 +168,15 @@ def test_example_plans_and_coal_verifies_the_glb(name: str, planned: Callable[[s
     assert motion["format"] == "manikin.motion" and motion["status"] == "solved"
     assert motion["verification"]["verified"] is True
     assert len(motion["frames"]) == result["frames"]
-    assert np.allclose(np.radians(motion["frames"][0]["q_deg"]), task.start_q, atol=1e-9)
-    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), task.goal_q, atol=1e-9)
+    assert np.allclose(np.radians(motion["frames"][0]["q_deg"]), joint_q(motion, task, task.start_q), atol=1e-9)
+    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), joint_q(motion, task, task.goal_q), atol=1e-9)
+
+
+def joint_q(motion: dict[str, Any], task: manikin.Task, q: np.ndarray) -> np.ndarray:
+    """`q` (every DOF of the figure, the pelvis's own included) at the joint DOFs `motion.json`
+    lists (the pelvis's are in its `root` pose)."""
+    names = list(task.figure.dof_names)
+    return np.array([q[names.index(d["name"])] for d in motion["dofs"]])
 
 
 def test_shelf_lift_other_draws_its_loads_back_and_carries_them_level(
@@ -465,7 +472,7 @@ def test_grid_mode_plans_and_coal_verifies_the_glb(name: str, tmp_path: Path) ->
     result = verify_glb(out / "motion.glb")
     assert result["contacts"] == [], result["contacts"][:5]
     task = manikin.Task.load(EXAMPLES / f"{name}.toml")
-    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), task.goal_q, atol=1e-9)
+    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), joint_q(motion, task, task.goal_q), atol=1e-9)
     if name == "walk-around":
         # the walk turns the short way: no more than half a turn of heading in all
         heading = np.unwrap(np.radians([f["root"][3] for f in motion["frames"]]))

@@ -105,7 +105,7 @@ def test_view_of_a_directory_that_is_not_a_result(tmp_path: Path) -> None:
     (tmp_path / "motion.json").write_text("{not json")
     r = run_cli("view", str(tmp_path), "--no-browser")
     assert r.code == exitcodes.NOT_A_RESULT and "cannot be read as JSON" in r.err
-    empty = {"format": "manikin.motion", "version": 1, "task": "t", "dofs": [], "frames": []}
+    empty = {"format": "manikin.motion", "version": 2, "task": "t", "dofs": [], "frames": []}
     (tmp_path / "motion.json").write_text(json.dumps(empty))
     r = run_cli("view", str(tmp_path), "--no-browser")
     assert r.code == exitcodes.NOT_A_RESULT and "no motion.glb" in r.err

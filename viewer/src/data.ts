@@ -16,7 +16,7 @@ export interface DofEntry {
 export interface Frame {
   time_s: number;
   /** `[x_m, y_m, z_m, heading_deg]`. */
-  root: [number, number, number, number];
+  root: [number, number, number, number, number, number];
   q_deg: number[];
   clearance_m: number;
   /** Clearance to the scene's objects (m), and the lowest link's height above the floor. */
@@ -68,8 +68,8 @@ function checkMotion(m: unknown): MotionFile {
   if (f === null || typeof f !== "object" || f.format !== "manikin.motion") {
     throw new Error("motion.json is not a manikin motion file (its `format` is not manikin.motion)");
   }
-  if (f.version !== 1) {
-    throw new Error(`motion.json has version ${String(f.version)}; this player reads version 1`);
+  if (f.version !== 2) {
+    throw new Error(`motion.json has version ${String(f.version)}; this player reads version 2`);
   }
   if (!Array.isArray(f.frames) || !Array.isArray(f.dofs)) {
     throw new Error("motion.json has no `frames` or `dofs` list");

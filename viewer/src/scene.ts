@@ -92,6 +92,8 @@ export class View {
   private readonly baseColour = new Map<string, THREE.Color>();
   private readonly obstacleMaterials: THREE.MeshStandardMaterial[] = [];
   private readonly collisionWires: THREE.Object3D[] = [];
+  /** The markers drawn at the holds' places. */
+  readonly holdMarkers: THREE.Object3D[] = [];
 
   private constructor(canvas: HTMLCanvasElement, gltf: GLTF) {
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
@@ -140,6 +142,22 @@ export class View {
           this.collisionWires.push(w);
         }
       }
+    });
+
+    // Holds (a hand or foot held in the world, standing's two feet): a ring and a dot at each
+    // hold's place, so that a viewer sees what keeps the figure up.
+    const holds = gltf.scene.getObjectByName("holds");
+    holds?.children.forEach((h) => {
+      const marker = new THREE.Group();
+      marker.name = "hold-marker";
+      const colour = new THREE.MeshBasicMaterial({ color: 0x1d4ed8, depthTest: false, transparent: true, opacity: 0.85 });
+      const ring = new THREE.Mesh(new THREE.TorusGeometry(0.06, 0.006, 8, 32), colour);
+      ring.rotation.x = Math.PI / 2;
+      marker.add(ring);
+      marker.add(new THREE.Mesh(new THREE.SphereGeometry(0.015, 12, 8), colour));
+      marker.renderOrder = 10;
+      h.add(marker);
+      this.holdMarkers.push(marker);
     });
 
     this.mixer = new THREE.AnimationMixer(gltf.scene);

@@ -80,7 +80,7 @@ impl PlanResult {
         self.inner.status.message().map(str::to_string)
     }
 
-    /// The group that found no path (`None` when solved).
+    /// The group that found no path, or the hold that broke (`None` when solved).
     #[getter]
     fn failed_group(&self) -> Option<String> {
         match &self.inner.status {
@@ -89,6 +89,7 @@ impl PlanResult {
             | PlanStatus::BudgetExhausted { group, .. }
             | PlanStatus::Cancelled { group, .. }
             | PlanStatus::StrengthInfeasible { group, .. } => Some(group.clone()),
+            PlanStatus::HoldNotKept { hold, .. } => Some(hold.clone()),
         }
     }
 

@@ -23,8 +23,13 @@ pub struct FigureSummary {
     pub model: String,
     /// Number of links.
     pub links: usize,
-    /// Number of joint DOFs (the root's planar pose not counted).
+    /// Number of DOFs (the root's planar pose not counted; the free root's counted).
     pub dofs: usize,
+    /// Of those, the free root's (the pelvis's own: forward, height, tilt), and whether they
+    /// may move (something holds the figure up).
+    pub root_dofs: usize,
+    /// See `root_dofs`.
+    pub root_free: bool,
     /// Stature (m).
     pub stature_m: f64,
     /// Body mass (kg).
@@ -83,6 +88,8 @@ pub struct BranchSummary {
     pub name: String,
     /// Whether the plan moves it.
     pub planned: bool,
+    /// Whether a hold solves its DOFs (a held hand or foot: not planned, it follows).
+    pub held: bool,
     /// Number of DOFs.
     pub dof_count: usize,
     /// Its groups.
@@ -182,6 +189,9 @@ pub struct CheckReport {
     pub moving_dofs: usize,
     /// Held objects: (object, link).
     pub holds: Vec<[String; 2]>,
+    /// The hands and feet held in the world: `(link, where its held point is, whether its
+    /// orientation is held too)`.
+    pub held_in_world: Vec<(String, [f64; 3], bool)>,
     /// The task's clearance margin (m).
     pub clearance_m: f64,
     /// The start.
@@ -281,10 +291,10 @@ fn end_report(
         if !r.converged {
             // "Out of reach" only where it is shown: a target beyond its chain's longest reach
             // from the root; otherwise the solver did not find a posture, and says so.
-            let root = data.world_from_link[0].translation;
+            let root = c.root.transform();
             let beyond = g.targets.iter().find_map(|t| {
                 let reach = crate::kinematics::chain_reach(fig, t.link, t.point_local);
-                let d = (t.position - root).length();
+                let d = crate::kinematics::root_distance(fig, &root, t.position);
                 (d > reach).then(|| (fig.link(t.link).name.clone(), d, reach))
             });
             let closest = format!(
@@ -295,7 +305,7 @@ fn end_report(
             );
             problems.push(match beyond {
                 Some((link, d, reach)) => format!(
-                    "{what}: the link targets are out of reach: `{link}`'s target is {d:.3} m from the root, and its chain reaches {reach:.3} m at most; {closest}"
+                    "{what}: the link targets are out of reach: `{link}`'s target is {d:.3} m from the root (where the pelvis can come nearest), and its chain reaches {reach:.3} m at most; {closest}"
                 ),
                 None => format!(
                     "{what}: no posture found that reaches the link targets (they are within the chains' reach, but the solver did not converge): {closest}"
@@ -386,6 +396,18 @@ pub fn check(task: &Task) -> CheckReport {
                 ]
             })
             .collect(),
+        held_in_world: problem
+            .limb_holds
+            .holds
+            .iter()
+            .map(|h| {
+                (
+                    fig.link(h.link).name.clone(),
+                    h.at.to_array(),
+                    h.rotation.is_some(),
+                )
+            })
+            .collect(),
         clearance_m: task.settings.clearance_m,
         start,
         goal,
@@ -417,9 +439,18 @@ fn branch_summaries(problem: &Problem) -> Vec<BranchSummary> {
                     }
                 })
                 .collect();
+            let held = b.groups.iter().any(|g| {
+                problem
+                    .grouping
+                    .group(*g)
+                    .dofs
+                    .iter()
+                    .any(|d| problem.limb_holds.is_held(*d))
+            });
             BranchSummary {
                 name: b.name.clone(),
                 planned: b.planned,
+                held,
                 dof_count: groups.iter().map(|g| g.dofs.len()).sum(),
                 groups,
             }
@@ -435,6 +466,11 @@ fn figure_summary(problem: &Problem) -> FigureSummary {
         model: fig.name().to_string(),
         links: fig.links().len(),
         dofs: fig.dof_count(),
+        root_dofs: fig.root_dofs().len(),
+        root_free: fig.root_dofs().iter().any(|d| {
+            let d = fig.dof(*d);
+            d.upper_rad > d.lower_rad
+        }),
         stature_m: body.stature_m,
         mass_kg: fig.mass_kg(),
         sex: match body.sex {

@@ -331,6 +331,17 @@ pub fn quat_from_rpy(rpy: [f64; 3]) -> Quat {
     Quat::from_rotation_z(rpy[2]) * Quat::from_rotation_y(rpy[1]) * Quat::from_rotation_x(rpy[0])
 }
 
+/// The `[yaw, pitch, roll]` (rad) of a rotation `Rz(yaw) Ry(pitch) Rx(roll)`: heading about Z,
+/// then pitch about the turned Y, then roll about the turned X (the inverse of
+/// [`quat_from_rpy`], in the other order of its result). Pitch is in `[-pi/2, pi/2]`.
+pub fn yaw_pitch_roll(q: Quat) -> [f64; 3] {
+    let (x, y, z, w) = (q.x, q.y, q.z, q.w);
+    let yaw = (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z));
+    let pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin();
+    let roll = (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y));
+    [yaw, pitch, roll]
+}
+
 /// The transform as a row-major 4x4 homogeneous matrix.
 pub fn to_matrix(t: &Transform) -> [[f64; 4]; 4] {
     let m = t.to_mat4();

@@ -26,6 +26,7 @@
 //! * [`planner`]: the problem and settings; the Basic, Sequential, Control, Planar and
 //!   Playback algorithms.
 //! * [`format`](mod@format): the output files (`motion.json`, `motion.glb`, `motion.csv`).
+//! * [`holds`]: hold constraints: held hands and feet, solved by inverse kinematics; standing.
 //! * [`strength`]: required joint torques and torque capacities (report section 11).
 //! * [`defaults`]: the defaults a user can change, and the inverse-kinematics constants.
 
@@ -36,6 +37,7 @@ pub mod cspace;
 pub mod defaults;
 pub mod format;
 pub mod geometry;
+pub mod holds;
 pub mod ids;
 pub mod kinematics;
 pub mod model;

@@ -55,7 +55,15 @@ fn non_adjacent_allowed(fig: &manikin::model::Figure) -> Vec<(String, String)> {
 fn human_has_the_segments_and_dofs_of_design_4() {
     let fig = build_human(&BodyParameters::default()).expect("human");
     assert_eq!(fig.links().len(), 18);
-    assert_eq!(fig.dof_count(), 39);
+    // 39 joint DOFs, and the pelvis's 3 of its free root (forward, height, tilt)
+    assert_eq!(fig.dof_count(), 42);
+    assert_eq!(fig.joint_dof_ids().count(), 39);
+    let root: Vec<&str> = fig
+        .root_dofs()
+        .iter()
+        .map(|d| fig.dof(*d).name.as_str())
+        .collect();
+    assert_eq!(root, ["pelvis_forward", "pelvis_height", "pelvis_tilt"]);
     for name in [
         "pelvis",
         "abdomen",

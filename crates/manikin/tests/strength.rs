@@ -51,7 +51,8 @@ fn required_torque_is_the_gradient_of_the_potential_energy() {
             forward_kinematics(&fig, &root, &q, &mut data);
             required_torque(&fig, &data, loads, &mut tau);
             let h = 1e-6;
-            for d in 0..n {
+            // (a free root's DOFs are the floating base: no joint supplies them, τ = 0 there)
+            for d in fig.root_dofs().len()..n {
                 let mut qp = q.clone();
                 qp[d] += h;
                 forward_kinematics(&fig, &root, &qp, &mut data);
@@ -105,4 +106,55 @@ fn a_load_in_the_hand_needs_more_elbow_torque_the_further_the_arm_reaches() {
     forward_kinematics(&fig, &root, &q, &mut data);
     required_torque(&fig, &data, &load, &mut tau);
     assert!(tau[shoulder] > 60.0, "{}", tau[shoulder]);
+}
+
+/// Standing is two held feet whose supports carry the body (crates/manikin/src/holds): lowering
+/// the pelvis with the legs closed on their holds, the work the joints' required torques do is
+/// the change in potential energy, which holds only if the feet's support forces bear the whole
+/// weight (no joint drives the pelvis's own height).
+#[test]
+fn held_feet_carry_the_weight_so_the_legs_do_the_work_of_a_squat() {
+    use manikin::holds::{Hold, Holds};
+    use manikin::strength::required_torque_held;
+    let fig = build_human(&BodyParameters::default()).expect("human");
+    let root = fig.standing_root(0.0, 0.0, 0.0).transform();
+    let mut q = fig.posture("rest").expect("rest").q.clone();
+    let mut data = KinematicsData::new(&fig);
+    forward_kinematics(&fig, &root, &q, &mut data);
+    let holds: Vec<Hold> = ["foot_l", "foot_r"]
+        .iter()
+        .map(|n| Hold::here(&fig, &data, fig.link_by_name(n).expect("foot"), true).expect("hold"))
+        .collect();
+    let holds = Holds::new(&fig, holds).expect("holds");
+    let height = fig.dof_by_name("pelvis_height").expect("dof").index();
+    let forward = fig.dof_by_name("pelvis_forward").expect("dof").index();
+    q[forward] = -0.05;
+    let at = |s: f64, q: &mut Vec<f64>, data: &mut KinematicsData| {
+        q[height] = s;
+        holds.close(&fig, &root, q, data).expect("kept");
+        potential_energy(&fig, data, &[])
+    };
+    let s0 = -0.2;
+    at(s0, &mut q, &mut data);
+    let mut tau = vec![0.0; fig.dof_count()];
+    required_torque_held(&fig, &data, &[], &holds, &mut tau);
+    let h = 1e-3;
+    let (mut qp, mut qm) = (q.clone(), q.clone());
+    let vp = at(s0 + h, &mut qp, &mut data);
+    let vm = at(s0 - h, &mut qm, &mut data);
+    let dv = (vp - vm) / (2.0 * h);
+    let work: f64 = (0..fig.dof_count())
+        .map(|i| tau[i] * (qp[i] - qm[i]) / (2.0 * h))
+        .sum();
+    // dV/ds is most of the body's weight (716 N for 73 kg): all but the shanks and feet drop
+    // with the pelvis
+    let w = fig.mass_kg() * GRAVITY_M_S2;
+    assert!(dv > 0.7 * w && dv < w, "{dv} of {w}");
+    assert!(
+        (work - dv).abs() < 0.01 * dv,
+        "joints' work {work} against dV/ds {dv}"
+    );
+    // and the knees carry a good share of it: tens of newton metres each
+    let knee = tau[fig.dof_by_name("knee_l_flexion").expect("dof").index()];
+    assert!(knee.abs() > 20.0, "{knee}");
 }

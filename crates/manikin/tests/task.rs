@@ -234,10 +234,11 @@ fn out_of_reach_is_said_only_when_it_is_shown() {
     assert!(!r.goal.valid && said.contains("out of reach"), "{said}");
     assert!(said.contains("its chain reaches"), "{said}");
     // Within reach, but pointing the hand back at the figure from in front of it, against the
-    // wrist's and forearm's ranges.
-    let twisted = load(&with_target(
-        "[0.30, 0.20, 1.0]",
-        "orientation_deg = [180.0, 90.0, 0.0]",
+    // wrist's and forearm's ranges (the figure not standing, so its pelvis stays where it is:
+    // standing, it turns its whole body to it).
+    let twisted = load(&format!(
+        "[figure]\nstanding = false\n{}",
+        with_target("[0.30, 0.20, 1.0]", "orientation_deg = [180.0, 90.0, 0.0]")
     ))
     .expect("loads");
     let r = check(&twisted);
@@ -365,7 +366,10 @@ fn a_mesh_mtllib_naming_a_device_or_a_fifo_is_not_followed() {
 #[test]
 fn a_goal_reached_in_contact_is_pushed_clear_by_the_touching_links() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/reach-under-rail.toml");
-    let t = Task::load(&path, &[]).expect("task");
+    // Not standing: the pelvis stays, so neck and trunk must duck the head (standing, the legs
+    // lower the whole body instead: tests/holds.rs).
+    let off = [("figure.standing".to_string(), "false".to_string())];
+    let t = Task::load(&path, &off).expect("task");
     let r = check(&t);
     assert!(r.goal.valid, "{:?}", r.goal.problems);
     let ik = r.goal.ik.as_ref().expect("goal targets");

@@ -178,6 +178,11 @@ pub fn clear_posture(
             }
         }
         dofs.sort();
+        // (a DOF fixed by its limits, a free root nothing holds up, cannot take part)
+        dofs.retain(|d| {
+            let dof = figure.dof(*d);
+            dof.upper_rad > dof.lower_rad
+        });
         pushes.sort_by(|a, b| b.depth.total_cmp(&a.depth));
         pushes.truncate(MOST_CONTACTS);
         let n = dofs.len();

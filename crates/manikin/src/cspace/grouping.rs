@@ -276,8 +276,9 @@ pub fn tree_grouping(figure: &Figure) -> Vec<BranchSpec> {
     out
 }
 
-/// The default grouping of the human (DESIGN 5): branch b0 the torso, then arms, head and legs;
-/// arm = clavicle 2 | shoulder 3 | elbow 1 + forearm 1 | wrist 2.
+/// The default grouping of the human (DESIGN 5): branch b0 the torso (the pelvis's own DOFs of
+/// the free root, then the spine), then arms, head and legs; arm = clavicle 2 | shoulder 3 |
+/// elbow 1 + forearm 1 | wrist 2.
 pub fn human_grouping() -> Vec<BranchSpec> {
     let g = |groups: &[&[&str]]| {
         groups
@@ -288,6 +289,7 @@ pub fn human_grouping() -> Vec<BranchSpec> {
     let mut v = vec![BranchSpec {
         name: "torso".into(),
         groups: g(&[
+            &["pelvis_forward", "pelvis_height", "pelvis_tilt"],
             &["lumbar_flexion", "lumbar_lateral", "lumbar_rotation"],
             &["thoracic_flexion", "thoracic_lateral", "thoracic_rotation"],
         ]),
@@ -430,7 +432,7 @@ mod tests {
         let thoracic = g
             .groups
             .iter()
-            .find(|x| x.name == "torso.2")
+            .find(|x| x.name == "torso.3")
             .expect("group");
         let names: Vec<_> = thoracic
             .moved_links

@@ -12,8 +12,10 @@
 //!   `OFFSET` is the joint centre in the parent link's frame. At q = 0 every joint frame is
 //!   parallel to its parent's (the model's convention), which is what BVH assumes, so no rest
 //!   rotation is needed. Links with no children end in an `End Site` at the link's tip.
-//! - **Channels.** The root link has `Xposition Yposition Zposition Zrotation Xrotation
-//!   Yrotation`: the root pose's position and its heading (about the file's Y). Every other link
+//! - **Channels.** The root link has `Xposition Yposition Zposition Yrotation Zrotation
+//!   Xrotation`: its world position and its full orientation, our `Rz(heading) Ry(pitch)
+//!   Rx(roll)` (the free root's DOFs included), which in the file's frame is the heading about
+//!   its Y, then the pitch about its -Z, then the roll about its X. Every other link
 //!   has three rotation channels: first one per DOF of its joint, in the joint's DOF order (the
 //!   model's intrinsic order is BVH's), so channel k < n of joint `J` is the k-th of its n DOFs;
 //!   then the axes its DOFs do not use, always 0 (the identity, wherever it stands). Importers
@@ -140,7 +142,7 @@ fn write_link(
             let _ = writeln!(s, "{pad}  OFFSET 0.0000 0.0000 0.0000");
             let _ = writeln!(
                 s,
-                "{pad}  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
+                "{pad}  CHANNELS 6 Xposition Yposition Zposition Yrotation Zrotation Xrotation"
             );
         }
         Some(j) => {
@@ -190,13 +192,16 @@ pub fn motion_bvh(problem: &Problem, result: &PlanResult) -> Result<Option<Strin
     let _ = writeln!(s, "MOTION\nFrames: {n}\nFrame Time: {frame_time:.9}");
     for k in 0..n {
         let c = interpolate_table(&m.frames, &m.times_s, frame_time * k as f64);
-        let p = y_up(Vec3::new(c.root.x_m, c.root.y_m, c.root.z_m));
+        let r = super::root_link_pose(fig, &c);
+        let p = y_up(Vec3::new(r[0], r[1], r[2]));
         let mut row = format!(
-            "{:.4} {:.4} {:.4} 0.0000 0.0000 {:.4}",
+            "{:.4} {:.4} {:.4} {:.4} {:.4} {:.4}",
             zero(p.x),
             zero(p.y),
             zero(p.z),
-            zero(c.root.heading_rad.to_degrees())
+            zero(r[3].to_degrees()),
+            zero(-r[4].to_degrees()),
+            zero(r[5].to_degrees())
         );
         for &link in &order[1..] {
             let Some(j) = fig.link(link).joint else {
@@ -260,6 +265,7 @@ mod tests {
                 axis: Vec3::new(1.0, 1.0, 0.0),
                 lower_rad: -1.0,
                 upper_rad: 1.0,
+                kind: crate::model::DofKind::Revolute,
             }],
             mass_kg: 1.0,
             com_m: Vec3::ZERO,

@@ -167,6 +167,32 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
         "extras": {"allowed_pairs": scene.allowed, "figure": fig.name()}
     });
 
+    // The holds: a node per held hand or foot at its place (no mesh: the player draws them).
+    let mut top = vec![0, figure_index];
+    if !problem.limb_holds.is_empty() {
+        let holds_index = nodes.len();
+        nodes.push(Value::Null);
+        let mut children = Vec::new();
+        for h in &problem.limb_holds.holds {
+            let pose =
+                Transform::from_parts(h.at, h.rotation.unwrap_or(crate::geometry::Quat::IDENTITY));
+            children.push(nodes.len());
+            let extras = json!({"hold": {
+                "link": fig.link(h.link).name,
+                "orientation": h.rotation.is_some(),
+                "point_m": h.point_local.to_array(),
+            }});
+            nodes.push(node(
+                &format!("hold:{}", fig.link(h.link).name),
+                &pose,
+                None,
+                extras,
+            ));
+        }
+        nodes[holds_index] = json!({"name": "holds", "children": children});
+        top.push(holds_index);
+    }
+
     let animation = match &result.motion {
         Some(m) if !m.frames.is_empty() => Some(animation(
             problem,
@@ -184,7 +210,7 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
     let mut root = json!({
         "asset": {"version": "2.0", "generator": concat!("manikin ", env!("CARGO_PKG_VERSION"))},
         "scene": 0,
-        "scenes": [{"name": problem.name, "nodes": [0, figure_index]}],
+        "scenes": [{"name": problem.name, "nodes": top}],
         "nodes": nodes,
         "meshes": b.meshes,
         "materials": materials,

@@ -27,6 +27,17 @@ pub(crate) fn y_up_rotation() -> Quat {
     Quat::from_rotation_x(-std::f64::consts::FRAC_PI_2)
 }
 
+/// The root link's world pose in configuration `c`: `[x_m, y_m, z_m, heading, pitch, roll]`
+/// (rad; `Rz(heading) Ry(pitch) Rx(roll)`), the heading continuous with the root pose's own (not
+/// wrapped), the free root's DOFs included.
+pub(crate) fn root_link_pose(fig: &crate::model::Figure, c: &crate::cspace::Config) -> [f64; 6] {
+    let t = fig.world_from_root_link(&c.root, &c.q);
+    let [yaw, pitch, roll] = crate::geometry::yaw_pitch_roll(t.rotation);
+    let heading = c.root.heading_rad + crate::cspace::heading_diff(c.root.heading_rad, yaw);
+    let p = t.translation;
+    [p.x, p.y, p.z, heading, pitch, roll]
+}
+
 /// `C v` ([`y_up_rotation`]) with exact components (no rounding of the quarter turn).
 pub(crate) fn y_up(v: Vec3) -> Vec3 {
     Vec3::new(v.x, v.z, -v.y)

@@ -15,7 +15,7 @@ use crate::planner::{Problem, Settings};
 /// The format's name and version, first in the file.
 pub const FORMAT: &str = "manikin.motion";
 /// Bumped on any incompatible change.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 #[derive(Serialize)]
 struct Units {
@@ -37,10 +37,24 @@ struct DofEntry<'a> {
 }
 
 #[derive(Serialize)]
+struct HoldEntry<'a> {
+    /// The held link.
+    link: &'a str,
+    /// Where its held point is kept (world, m).
+    at_m: [f64; 3],
+    /// The held point in the link's frame (m).
+    point_m: [f64; 3],
+    /// Whether its orientation is kept too.
+    orientation: bool,
+    /// The largest distance of the held point from its place over the frames (m).
+    max_drift_m: Option<f64>,
+}
+
+#[derive(Serialize)]
 struct Frame {
     time_s: f64,
-    /// `[x_m, y_m, z_m, heading_deg]`.
-    root: [f64; 4],
+    /// `[x_m, y_m, z_m, heading_deg, pitch_deg, roll_deg]`: the root link's world pose.
+    root: [f64; 6],
     q_deg: Vec<f64>,
     clearance_m: f64,
     /// Clearance to the scene's objects (m; `null` without any).
@@ -99,6 +113,8 @@ struct MotionFile<'a> {
     units: Units,
     #[serde(flatten)]
     status: &'a PlanStatus,
+    /// The hands and feet held in the world (standing is the two feet).
+    holds: Vec<HoldEntry<'a>>,
     dofs: Vec<DofEntry<'a>>,
     frame_time_s: Option<f64>,
     frames: Vec<Frame>,
@@ -115,6 +131,8 @@ struct MotionFile<'a> {
 /// `motion.json` for a plan of `task`, pretty-printed, ending in a newline.
 pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) -> String {
     let fig = &problem.figure;
+    // The free root's DOFs come first; the file gives the root link's pose instead.
+    let joints = fig.root_dofs().len();
     let frames = result
         .motion
         .as_ref()
@@ -126,13 +144,18 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
                 .enumerate()
                 .map(|(k, ((c, cl), (tau, util)))| Frame {
                     time_s: m.times_s[k],
-                    root: [
-                        c.root.x_m,
-                        c.root.y_m,
-                        c.root.z_m,
-                        c.root.heading_rad.to_degrees(),
-                    ],
-                    q_deg: c.q.iter().map(|x| x.to_degrees()).collect(),
+                    root: {
+                        let r = super::root_link_pose(fig, c);
+                        [
+                            r[0],
+                            r[1],
+                            r[2],
+                            r[3].to_degrees(),
+                            r[4].to_degrees(),
+                            r[5].to_degrees(),
+                        ]
+                    },
+                    q_deg: c.q[joints..].iter().map(|x| x.to_degrees()).collect(),
                     clearance_m: *cl,
                     obstacle_clearance_m: m
                         .obstacle_clearance_m
@@ -144,8 +167,8 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
                         .get(k)
                         .copied()
                         .filter(|x| x.is_finite()),
-                    torque_nm: tau.clone(),
-                    utilization: util.clone(),
+                    torque_nm: tau[joints..].to_vec(),
+                    utilization: util[joints..].to_vec(),
                 })
                 .collect()
         })
@@ -166,11 +189,11 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
             angles: "deg",
             lengths: "m",
             time: "s",
-            root: "[x_m, y_m, z_m, heading_deg]: the pelvis frame on the floor plane, heading about +Z",
+            root: "[x_m, y_m, z_m, heading_deg, pitch_deg, roll_deg]: the pelvis frame's world pose, turned Rz(heading) Ry(pitch) Rx(roll)",
         },
         status: &result.status,
-        dofs: fig
-            .dofs()
+        holds: holds_of(problem, result),
+        dofs: fig.dofs()[joints..]
             .iter()
             .map(|d| DofEntry {
                 name: &d.name,
@@ -205,6 +228,7 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
                 .dofs()
                 .iter()
                 .enumerate()
+                .skip(joints)
                 .filter(|(d, _)| {
                     !problem
                         .strength
@@ -221,4 +245,33 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
         serde_json::to_string_pretty(&file).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     s.push('\n');
     s
+}
+
+/// The holds of `problem`, each with its drift over the frames of `result`.
+fn holds_of<'a>(problem: &'a Problem, result: &PlanResult) -> Vec<HoldEntry<'a>> {
+    let fig = &problem.figure;
+    let holds = &problem.limb_holds;
+    let drift: Option<Vec<f64>> = result.motion.as_ref().map(|m| {
+        let mut data = crate::kinematics::KinematicsData::new(fig);
+        let mut worst = vec![0.0f64; holds.holds.len()];
+        for c in &m.frames {
+            crate::kinematics::forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+            for (w, (dp, _)) in worst.iter_mut().zip(holds.residuals(&data)) {
+                *w = w.max(dp);
+            }
+        }
+        worst
+    });
+    holds
+        .holds
+        .iter()
+        .enumerate()
+        .map(|(i, h)| HoldEntry {
+            link: &fig.link(h.link).name,
+            at_m: h.at.to_array(),
+            point_m: h.point_local.to_array(),
+            orientation: h.rotation.is_some(),
+            max_drift_m: drift.as_ref().map(|d| d[i]),
+        })
+        .collect()
 }

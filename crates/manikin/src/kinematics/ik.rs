@@ -159,12 +159,15 @@ fn cost_of(pb: &Problem, q: &[f64], data: &mut KinematicsData) -> f64 {
 pub const COMFORT_MARGIN_RAD: f64 = 10.0 * std::f64::consts::PI / 180.0;
 
 /// How hard a joint at `q` is pushed away from the nearer end of its range: 0 farther than
-/// [`COMFORT_MARGIN_RAD`] from both ends, growing linearly to the margin at a limit (rad).
-pub fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
+/// [`COMFORT_MARGIN_RAD`] from both ends, growing linearly to the margin at a limit (rad). An
+/// end at `neutral` (the task's own posture: a straight knee standing, the pelvis at standing
+/// height) does not push: there the joint is at rest, not strained (`NAN`: every end pushes).
+pub fn limit_push(dof: &crate::model::Dof, q: f64, neutral: f64) -> f64 {
     let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
-    if q < dof.lower_rad + m {
+    let rests = |limit: f64| (limit - neutral).abs() < 1e-9;
+    if q < dof.lower_rad + m && !rests(dof.lower_rad) {
         dof.lower_rad + m - q
-    } else if q > dof.upper_rad - m {
+    } else if q > dof.upper_rad - m && !rests(dof.upper_rad) {
         dof.upper_rad - m - q
     } else {
         0.0
@@ -173,6 +176,11 @@ pub fn limit_push(dof: &crate::model::Dof, q: f64) -> f64 {
 
 /// Weight of the share of a joint's range in use in [`discomfort`], against its limit term.
 const RANGE_SHARE_WEIGHT: f64 = 0.5;
+/// The weight of a free root's DOFs (the pelvis lowering, shifting, tilting over the feet) in
+/// [`discomfort`]: a person stands up straight unless the reach needs the legs (then the knees
+/// bend), which the static effort of a slight bend, small against the legs' strength, does not
+/// say by itself.
+const ROOT_DISCOMFORT_WEIGHT: f64 = 8.0;
 
 /// One DOF's discomfort at `x` with neutral `r` (both rad), and its derivative: the square of
 /// how far into the last [`COMFORT_MARGIN_RAD`] of its range it is (as a share of the margin),
@@ -184,7 +192,7 @@ const RANGE_SHARE_WEIGHT: f64 = 0.5;
 /// seventy-five.
 pub fn dof_discomfort(dof: &crate::model::Dof, x: f64, r: f64) -> (f64, f64) {
     let m = COMFORT_MARGIN_RAD.min(0.25 * (dof.upper_rad - dof.lower_rad));
-    let push = limit_push(dof, x);
+    let push = limit_push(dof, x, r);
     let into = push.abs() / m.max(1e-9);
     let r = r.clamp(dof.lower_rad, dof.upper_rad);
     let side = if x >= r {
@@ -206,9 +214,22 @@ pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
     figure
         .dofs()
         .iter()
+        .enumerate()
         .zip(q.iter().zip(q_rest))
-        .map(|(dof, (x, r))| dof_discomfort(dof, *x, *r).0)
+        .map(|((i, dof), (x, r))| {
+            root_weight(figure, DofId::from_index(i)) * dof_discomfort(dof, *x, *r).0
+        })
         .sum()
+}
+
+/// How much more a free root's DOF costs than a joint at the same share of its range
+/// ([`ROOT_DISCOMFORT_WEIGHT`]; 1 for every other DOF).
+fn root_weight(figure: &Figure, d: DofId) -> f64 {
+    if figure.is_root_dof(d) {
+        ROOT_DISCOMFORT_WEIGHT
+    } else {
+        1.0
+    }
 }
 
 /// The targets' Jacobian over the active DOFs at the kinematics in `data` (orientation rows
@@ -308,7 +329,7 @@ fn descend(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64)
             active.iter().map(|d| {
                 let i = d.index();
                 let away = if pb.push {
-                    limit_push(figure.dof(*d), q[i])
+                    limit_push(figure.dof(*d), q[i], q_rest[i])
                 } else {
                     0.0
                 };
@@ -384,7 +405,7 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
             n,
             active.iter().zip(&slope).map(|(d, s)| {
                 let i = d.index();
-                -dof_discomfort(figure.dof(*d), q[i], pb.q_rest[i]).1 - s
+                -root_weight(figure, *d) * dof_discomfort(figure.dof(*d), q[i], pb.q_rest[i]).1 - s
             }),
         );
         let lambda = 0.1 * pb.opts.damping;
@@ -452,10 +473,17 @@ pub fn solve_with_effort(
     effort: &Effort,
 ) -> IkResult {
     let links: Vec<LinkId> = targets.iter().map(|t| t.link).collect();
-    let active = opts
+    // (a DOF fixed by its limits, a free root nothing holds up, cannot take part)
+    let active: Vec<DofId> = opts
         .active
         .clone()
-        .unwrap_or_else(|| super::dofs_moving(figure, &links));
+        .unwrap_or_else(|| super::dofs_moving(figure, &links))
+        .into_iter()
+        .filter(|d| {
+            let dof = figure.dof(*d);
+            dof.upper_rad > dof.lower_rad
+        })
+        .collect();
     let mut data = KinematicsData::new(figure);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
     let mut q0c = q0.to_vec();

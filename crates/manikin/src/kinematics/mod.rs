@@ -11,15 +11,20 @@ pub mod ik;
 
 use crate::geometry::{Quat, Transform, Vec3};
 use crate::ids::{DofId, LinkId};
-use crate::model::Figure;
+use crate::model::{DofKind, Figure};
 
 /// Scratch results of [`forward_kinematics`]: sized once for a figure.
 #[derive(Clone, Debug)]
 pub struct KinematicsData {
     /// World-from-link transform of every link (index with [`LinkId::index`]).
     pub world_from_link: Vec<Transform>,
-    /// World position of every joint centre (index with [`crate::ids::JointId::index`]).
+    /// World position of every joint centre (index with [`crate::ids::JointId::index`]); a free
+    /// root's joint: the root pose's origin.
     pub joint_origin: Vec<Vec3>,
+    /// World position of every DOF's axis, where it acts (index with [`DofId::index`]): its
+    /// joint's centre, or, for a free root's DOF, the root frame's origin as the DOFs before it
+    /// have moved it.
+    pub dof_origin: Vec<Vec3>,
     /// World direction of every DOF's axis, as the DOF turns (index with [`DofId::index`]).
     pub dof_axis: Vec<Vec3>,
 }
@@ -30,6 +35,7 @@ impl KinematicsData {
         KinematicsData {
             world_from_link: vec![Transform::IDENTITY; figure.links().len()],
             joint_origin: vec![Vec3::ZERO; figure.joints().len()],
+            dof_origin: vec![Vec3::ZERO; figure.dof_count()],
             dof_axis: vec![Vec3::ZERO; figure.dof_count()],
         }
     }
@@ -41,7 +47,8 @@ impl KinematicsData {
 }
 
 /// Computes every link's pose for root pose `world_from_root` and joint angles `q` (rad, one per
-/// DOF). Allocation-free.
+/// DOF; m for a free root's prismatic DOFs). Allocation-free. A free root's joint comes first
+/// and moves the root link itself (its parent and child are the root).
 pub fn forward_kinematics(
     figure: &Figure,
     world_from_root: &Transform,
@@ -50,14 +57,34 @@ pub fn forward_kinematics(
 ) {
     debug_assert_eq!(q.len(), figure.dof_count());
     data.world_from_link[0] = *world_from_root;
-    for (j, joint) in figure.joints().iter().enumerate() {
+    update_joints(figure, figure.joint_ids(), q, data);
+}
+
+/// Recomputes the poses of `joints`' children (and their DOF axes) from their parents' poses
+/// in `data`, in the order given: after a change of those joints' DOFs alone, with `joints` the
+/// joints of a subtree listed parents first, `data` is as [`forward_kinematics`] would leave it.
+/// Allocation-free.
+pub fn update_joints(
+    figure: &Figure,
+    joints: &[crate::ids::JointId],
+    q: &[f64],
+    data: &mut KinematicsData,
+) {
+    for &j in joints {
+        let joint = figure.joint(j);
         let parent = data.world_from_link[joint.parent.index()];
         let mut t = parent * Transform::from_translation(joint.origin_m);
-        data.joint_origin[j] = t.translation;
+        data.joint_origin[j.index()] = t.translation;
         for &d in &joint.dofs {
             let dof = figure.dof(d);
             data.dof_axis[d.index()] = t.rotation * dof.axis;
-            t *= Transform::from_rotation(Quat::from_axis_angle(dof.axis, q[d.index()]));
+            data.dof_origin[d.index()] = t.translation;
+            t *= match dof.kind {
+                DofKind::Revolute => {
+                    Transform::from_rotation(Quat::from_axis_angle(dof.axis, q[d.index()]))
+                }
+                DofKind::Prismatic => Transform::from_translation(dof.axis * q[d.index()]),
+            };
         }
         data.world_from_link[joint.child.index()] = t;
     }
@@ -74,8 +101,11 @@ pub fn point_jacobian(
 ) {
     out.iter_mut().for_each(|c| *c = Vec3::ZERO);
     for &d in figure.chain_dofs(link) {
-        let origin = data.joint_origin[figure.dof(d).joint.index()];
-        out[d.index()] = data.dof_axis[d.index()].cross(point - origin);
+        let axis = data.dof_axis[d.index()];
+        out[d.index()] = match figure.dof(d).kind {
+            DofKind::Revolute => axis.cross(point - data.dof_origin[d.index()]),
+            DofKind::Prismatic => axis,
+        };
     }
 }
 
@@ -83,14 +113,16 @@ pub fn point_jacobian(
 pub fn rotation_jacobian(figure: &Figure, data: &KinematicsData, link: LinkId, out: &mut [Vec3]) {
     out.iter_mut().for_each(|c| *c = Vec3::ZERO);
     for &d in figure.chain_dofs(link) {
-        out[d.index()] = data.dof_axis[d.index()];
+        if figure.dof(d).kind == DofKind::Revolute {
+            out[d.index()] = data.dof_axis[d.index()];
+        }
     }
 }
 
 /// How far a point of `link` (`point_local`, in its frame) can be from the root link's origin
 /// at most, whatever the joint angles: the sum of the joint offsets along the chain from the root
-/// and the point's distance from its link's origin (m). A target farther than this from the
-/// root is shown out of reach.
+/// and the point's distance from its link's origin (m). A target farther than this from every
+/// place the root link's origin can take ([`root_distance`]) is shown out of reach.
 pub fn chain_reach(figure: &Figure, link: LinkId, point_local: Vec3) -> f64 {
     let mut reach = point_local.length();
     let mut l = link;
@@ -100,6 +132,24 @@ pub fn chain_reach(figure: &Figure, link: LinkId, point_local: Vec3) -> f64 {
         l = joint.parent;
     }
     reach
+}
+
+/// The least distance from `point` (world) to the root link's origin over every value of the
+/// free root's prismatic DOFs (m): for a root pose `world_from_root` and a free root whose
+/// prismatic DOFs come first, along axes at right angles (the human's forward and height), the
+/// distance to the box they span; the distance to the root pose's origin for a figure without
+/// one.
+pub fn root_distance(figure: &Figure, world_from_root: &Transform, point: Vec3) -> f64 {
+    let p = world_from_root.inverse().transform_point(point);
+    let mut offset = Vec3::ZERO;
+    for d in figure.root_dofs() {
+        let dof = figure.dof(*d);
+        if dof.kind != DofKind::Prismatic {
+            break;
+        }
+        offset += dof.axis * p.dot(dof.axis).clamp(dof.lower_rad, dof.upper_rad);
+    }
+    (p - offset).length()
 }
 
 /// The DOFs that move any of `links`, in DOF order, each once.
@@ -132,6 +182,25 @@ mod tests {
         let foot = fig.link_by_name("foot_l").expect("foot");
         let sole = data.world_point(foot, fig.link(foot).tip_m);
         assert!(sole.z.abs() < 1e-9, "toe tip at {}", sole.z);
+    }
+
+    #[test]
+    fn the_root_comes_as_near_as_its_prismatic_dofs_let_it() {
+        let fig = build_human(&BodyParameters::default()).expect("human");
+        let root = fig
+            .standing_root(1.0, 2.0, std::f64::consts::FRAC_PI_2)
+            .transform();
+        let forward = fig.dof(fig.dof_by_name("pelvis_forward").expect("dof"));
+        // 1 m ahead (+Y, the heading) at the root's height: the pelvis shifts forward to it
+        let ahead = root.translation + Vec3::new(0.0, 1.0, 0.0);
+        let d = root_distance(&fig, &root, ahead);
+        assert!((d - (1.0 - forward.upper_rad)).abs() < 1e-12, "{d}");
+        // 1 m up: the pelvis only lowers, so it comes no nearer
+        let up = root.translation + Vec3::new(0.0, 0.0, 1.0);
+        assert!((root_distance(&fig, &root, up) - 1.0).abs() < 1e-12);
+        // fixed, it stays where the root pose puts it
+        let fixed = fig.with_dofs_fixed(fig.root_dofs(), 0.0);
+        assert!((root_distance(&fixed, &root, ahead) - 1.0).abs() < 1e-12);
     }
 
     #[test]

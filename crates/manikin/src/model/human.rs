@@ -31,7 +31,7 @@ use super::anthropometry::{
     capsule_radius_for_volume, de_leva, density_kg_m3, drillis, Segment, REFERENCE_STATURE_M,
 };
 use super::rom::{self, RangeDeg};
-use super::{DofSpec, Figure, FigureBuilder, LinkSpec, ModelError};
+use super::{DofKind, DofSpec, Figure, FigureBuilder, LinkSpec, ModelError};
 use crate::geometry::{Shape, Vec3};
 
 /// Biological sex, selecting the de Leva table column.
@@ -80,6 +80,7 @@ fn dof(name: &str, axis: Vec3, range: RangeDeg) -> DofSpec {
         axis,
         lower_rad: range.0.to_radians(),
         upper_rad: range.1.to_radians(),
+        kind: DofKind::Revolute,
     }
 }
 
@@ -137,6 +138,7 @@ pub fn build_human(body: &BodyParameters) -> Result<Figure, ModelError> {
     let d = dims(body);
     let mut b = pelvis(&d);
     b.standing_height(d.standing).body(*body);
+    free_pelvis(&mut b, &d)?;
     trunk(&mut b, &d)?;
     arms(&mut b, &d)?;
     legs(&mut b, &d)?;
@@ -239,6 +241,35 @@ fn pelvis(d: &Dims) -> FigureBuilder {
         )],
         z(lt.length),
     )
+}
+
+/// The pelvis's own DOFs (the free root): forward shift and height (m), then forward tilt
+/// (rad), relative to the standing pose on the floor. They are the virtual joint of a floating
+/// base, not anatomy: with the feet held on the floor (standing, [`crate::holds`]) the legs are
+/// solved from them, and the hips', knees' and ankles' ranges of motion are what bound the
+/// pelvis. Their own bounds only keep the search to a sensible box: the hips from 0.15 statures
+/// behind to 0.15 in front (a stoop moves them back, a lunge forward), from standing down to
+/// 0.6 of their standing height (below a full squat's), and a tilt from 20 deg back to 90 deg
+/// forward (past the about 70 deg the pelvis turns in a full forward bend: Esola, M. A. et al.
+/// (1996). Analysis of lumbar spine and hip motion during forward bending. *Spine* 21(1),
+/// 71-78).
+fn free_pelvis(b: &mut FigureBuilder, d: &Dims) -> Result<(), ModelError> {
+    let m = |name: &str, axis: Vec3, lo: f64, hi: f64| DofSpec {
+        name: name.to_string(),
+        axis,
+        lower_rad: lo,
+        upper_rad: hi,
+        kind: DofKind::Prismatic,
+    };
+    b.free_root(
+        "pelvis_free",
+        vec![
+            m("pelvis_forward", Vec3::X, -0.15 * d.h, 0.15 * d.h),
+            m("pelvis_height", Vec3::Z, -0.6 * d.standing, 0.0),
+            dof("pelvis_tilt", Vec3::Y, rom::PELVIS_TILT),
+        ],
+    )?;
+    Ok(())
 }
 
 /// The spine (abdomen, thorax) and the head.

@@ -9,6 +9,14 @@
 //! axis of the joint frame by the DOF's angle (intrinsic: the second axis is taken in the frame
 //! already turned by the first). At q = 0 every joint frame is parallel to its parent link frame.
 //! The root link carries the figure's pose in the world ([`RootPose`]).
+//!
+//! A figure may also have a *free root* ([`FigureBuilder::free_root`]): DOFs that move the root
+//! link itself relative to the [`RootPose`] (the pelvis lowering, shifting and tilting over feet
+//! held on the floor). They belong to the root joint, joint 0, whose parent and child are both
+//! the root link ([`Joint::is_root`]); they come first in DOF order, so that every link's chain
+//! starts with them, and may be prismatic ([`DofKind::Prismatic`], limits in metres). The free
+//! root is a floating base in the sense of rigid-body libraries (Pinocchio's free flyer), here
+//! with only the DOFs the figure declares.
 
 pub mod anthropometry;
 pub mod human;
@@ -43,7 +51,8 @@ pub struct Link {
     pub tip_m: Vec3,
 }
 
-/// A joint: where a child link hangs from its parent, and the DOFs that turn it.
+/// A joint: where a child link hangs from its parent, and the DOFs that turn it. The root joint
+/// of a free root has the root link as parent and child ([`Joint::is_root`]).
 #[derive(Clone, Debug)]
 pub struct Joint {
     /// Unique name (`shoulder_l`).
@@ -58,7 +67,25 @@ pub struct Joint {
     pub dofs: Vec<DofId>,
 }
 
-/// One revolute degree of freedom.
+impl Joint {
+    /// Whether this is the root joint of a free root (it moves the root link itself).
+    pub fn is_root(&self) -> bool {
+        self.parent == self.child
+    }
+}
+
+/// How a DOF moves its joint.
+#[derive(Copy, Clone, Debug, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DofKind {
+    /// A rotation about the axis by the DOF's angle (rad).
+    #[default]
+    Revolute,
+    /// A translation along the axis by the DOF's value (m); only a free root has these.
+    Prismatic,
+}
+
+/// One degree of freedom: revolute, or prismatic in a free root.
 #[derive(Clone, Debug, Serialize)]
 pub struct Dof {
     /// Unique name (`shoulder_l_flexion`).
@@ -66,13 +93,28 @@ pub struct Dof {
     /// The joint it belongs to.
     #[serde(skip)]
     pub joint: JointId,
-    /// Unit rotation axis in the joint frame (after the joint's earlier DOFs have turned it).
+    /// Unit axis in the joint frame (after the joint's earlier DOFs have moved it).
     #[serde(skip)]
     pub axis: Vec3,
-    /// Lower limit (rad).
+    /// Revolute or prismatic.
+    #[serde(skip)]
+    pub kind: DofKind,
+    /// Lower limit (rad; m for a prismatic DOF).
     pub lower_rad: f64,
-    /// Upper limit (rad).
+    /// Upper limit (rad; m for a prismatic DOF).
     pub upper_rad: f64,
+}
+
+impl Dof {
+    /// The joint-frame motion of this DOF at value `q`.
+    pub fn motion(&self, q: f64) -> Transform {
+        match self.kind {
+            DofKind::Revolute => {
+                Transform::from_rotation(crate::geometry::Quat::from_axis_angle(self.axis, q))
+            }
+            DofKind::Prismatic => Transform::from_translation(self.axis * q),
+        }
+    }
 }
 
 /// A named set of joint angles.
@@ -182,6 +224,9 @@ pub enum ModelError {
     /// A figure with no links.
     #[error("a figure needs a root link")]
     NoRoot,
+    /// A prismatic DOF on a joint between links.
+    #[error("DOF `{0}` is prismatic; only a free root's DOFs may be (joints between links turn)")]
+    PrismaticJoint(String),
 }
 
 /// The immutable figure model. Build one with [`FigureBuilder`] or [`build_human`].
@@ -194,6 +239,8 @@ pub struct Figure {
     postures: Vec<Posture>,
     /// For each link, the DOFs on the path from the root to it, proximal first.
     chain_dofs: Vec<Vec<DofId>>,
+    /// `0..joints.len()` as ids.
+    joint_ids: Vec<JointId>,
     link_index: HashMap<String, LinkId>,
     dof_index: HashMap<String, DofId>,
     /// Height of the root frame above the floor when standing in the rest posture (m).
@@ -222,6 +269,10 @@ impl Figure {
     pub fn joint(&self, id: JointId) -> &Joint {
         &self.joints[id.index()]
     }
+    /// Every joint's id, in order (parents first).
+    pub fn joint_ids(&self) -> &[JointId] {
+        &self.joint_ids
+    }
     /// All DOFs, in joint order; index with [`DofId::index`].
     pub fn dofs(&self) -> &[Dof] {
         &self.dofs
@@ -230,9 +281,21 @@ impl Figure {
     pub fn dof(&self, id: DofId) -> &Dof {
         &self.dofs[id.index()]
     }
-    /// Number of joint DOFs (the root pose not counted).
+    /// Number of DOFs (the root pose not counted; a free root's DOFs counted).
     pub fn dof_count(&self) -> usize {
         self.dofs.len()
+    }
+    /// The free root's DOFs (empty for a figure without one); they come first in DOF order.
+    pub fn root_dofs(&self) -> &[DofId] {
+        &self.chain_dofs[0]
+    }
+    /// Whether `dof` is one of the free root's.
+    pub fn is_root_dof(&self, dof: DofId) -> bool {
+        dof.index() < self.chain_dofs[0].len()
+    }
+    /// The DOFs of the joints between links (every DOF but the free root's), in DOF order.
+    pub fn joint_dof_ids(&self) -> impl Iterator<Item = DofId> + '_ {
+        (self.chain_dofs[0].len()..self.dofs.len()).map(DofId::from_index)
     }
     /// The root link.
     pub fn root(&self) -> LinkId {
@@ -298,6 +361,28 @@ impl Figure {
             })
             .collect()
     }
+    /// The same figure with `dofs` fixed at `value` (both limits set to it, clamped into the
+    /// old limits): a free root that nothing holds up, say.
+    pub fn with_dofs_fixed(&self, dofs: &[DofId], value: f64) -> Figure {
+        let mut f = self.clone();
+        for d in dofs {
+            let dof = &mut f.dofs[d.index()];
+            let v = value.clamp(dof.lower_rad, dof.upper_rad);
+            dof.lower_rad = v;
+            dof.upper_rad = v;
+        }
+        f
+    }
+
+    /// The root link's world pose: the root pose, then the free root's DOFs at `q`.
+    pub fn world_from_root_link(&self, root: &RootPose, q: &[f64]) -> Transform {
+        let mut t = root.transform();
+        for d in self.root_dofs() {
+            t *= self.dofs[d.index()].motion(q[d.index()]);
+        }
+        t
+    }
+
     /// The root pose standing at (x, y) with that heading.
     pub fn standing_root(&self, x_m: f64, y_m: f64, heading_rad: f64) -> RootPose {
         RootPose {
@@ -316,10 +401,12 @@ pub struct DofSpec {
     pub name: String,
     /// Rotation axis in the joint frame.
     pub axis: Vec3,
-    /// Lower limit (rad).
+    /// Lower limit (rad; m for a prismatic DOF).
     pub lower_rad: f64,
-    /// Upper limit (rad).
+    /// Upper limit (rad; m for a prismatic DOF).
     pub upper_rad: f64,
+    /// Revolute (every joint between links) or prismatic (a free root only).
+    pub kind: DofKind,
 }
 
 /// A link to add with [`FigureBuilder::link`].
@@ -402,10 +489,39 @@ impl FigureBuilder {
                 count: spec.dofs.len(),
             });
         }
+        if let Some(d) = spec.dofs.iter().find(|d| d.kind != DofKind::Revolute) {
+            return Err(ModelError::PrismaticJoint(d.name.clone()));
+        }
         let joint_id = JointId::from_index(self.joints.len());
         let link_id = LinkId::from_index(self.links.len());
+        let dof_ids = self.push_dofs(joint_id, spec.dofs)?;
+        self.joints.push(Joint {
+            name: spec.joint,
+            parent,
+            child: link_id,
+            origin_m: spec.origin_m,
+            dofs: dof_ids,
+        });
+        self.links.push(Link {
+            name: spec.name,
+            parent: Some(parent),
+            joint: Some(joint_id),
+            mass_kg: spec.mass_kg,
+            com_m: spec.com_m,
+            shapes: spec.shapes,
+            tip_m: spec.tip_m,
+        });
+        Ok(link_id)
+    }
+
+    /// Checks and adds the DOFs of joint `joint_id`; returns their ids.
+    fn push_dofs(
+        &mut self,
+        joint_id: JointId,
+        dofs: Vec<DofSpec>,
+    ) -> Result<Vec<DofId>, ModelError> {
         let mut dof_ids = Vec::new();
-        for d in spec.dofs {
+        for d in dofs {
             if self.dofs.iter().any(|x| x.name == d.name) {
                 return Err(ModelError::DuplicateName(d.name));
             }
@@ -425,27 +541,33 @@ impl FigureBuilder {
                 name: d.name,
                 joint: joint_id,
                 axis: d.axis / len,
+                kind: d.kind,
                 lower_rad: d.lower_rad,
                 upper_rad: d.upper_rad,
             });
         }
+        Ok(dof_ids)
+    }
+
+    /// Gives the root link DOFs of its own (the free root: see the module docs), applied in
+    /// this order after the [`RootPose`]: the root joint, `joint`. Call it before any link is
+    /// added, so that these DOFs come first; 1 to 6 DOFs, revolute or prismatic.
+    pub fn free_root(&mut self, joint: &str, dofs: Vec<DofSpec>) -> Result<&mut Self, ModelError> {
+        if !self.joints.is_empty() || dofs.is_empty() || dofs.len() > 6 {
+            return Err(ModelError::DofCount {
+                joint: joint.to_string(),
+                count: dofs.len(),
+            });
+        }
+        let dof_ids = self.push_dofs(JointId::from_index(0), dofs)?;
         self.joints.push(Joint {
-            name: spec.joint,
-            parent,
-            child: link_id,
-            origin_m: spec.origin_m,
+            name: joint.to_string(),
+            parent: LinkId(0),
+            child: LinkId(0),
+            origin_m: Vec3::ZERO,
             dofs: dof_ids,
         });
-        self.links.push(Link {
-            name: spec.name,
-            parent: Some(parent),
-            joint: Some(joint_id),
-            mass_kg: spec.mass_kg,
-            com_m: spec.com_m,
-            shapes: spec.shapes,
-            tip_m: spec.tip_m,
-        });
-        Ok(link_id)
+        Ok(self)
     }
 
     /// Adds a named posture: the listed DOFs at these angles (rad), the others at 0.
@@ -499,6 +621,9 @@ impl FigureBuilder {
             .map(|(i, d)| (d.name.clone(), DofId::from_index(i)))
             .collect();
         let mut chain_dofs: Vec<Vec<DofId>> = vec![Vec::new(); n];
+        if let Some(j) = self.joints.first().filter(|j| j.is_root()) {
+            chain_dofs[0] = j.dofs.clone();
+        }
         for i in 1..n {
             let l = &self.links[i];
             let (Some(p), Some(j)) = (l.parent, l.joint) else {
@@ -536,6 +661,7 @@ impl FigureBuilder {
                 q,
             });
         }
+        let joint_ids = (0..self.joints.len()).map(JointId::from_index).collect();
         let fig = Figure {
             name: self.name,
             links: self.links,
@@ -543,6 +669,7 @@ impl FigureBuilder {
             dofs: self.dofs,
             postures,
             chain_dofs,
+            joint_ids,
             link_index,
             dof_index,
             standing_height_m: self.standing_height_m,

@@ -39,6 +39,9 @@ pub const NECK_FLEXION: RangeDeg = (-45.0, 45.0);
 pub const NECK_LATERAL: RangeDeg = (-45.0, 45.0);
 /// Cervical rotation, left (+) / right (-).
 pub const NECK_ROTATION: RangeDeg = (-60.0, 60.0);
+/// The pelvis's forward (+) / backward (-) tilt as a free root (not a clinical range: see
+/// `human::free_pelvis`).
+pub const PELVIS_TILT: RangeDeg = (-20.0, 90.0);
 /// Lumbar flexion (+) / extension (-): our share of thoracolumbar 80 / 25.
 pub const LUMBAR_FLEXION: RangeDeg = (-15.0, 50.0);
 /// Lumbar lateral bending: our share of thoracolumbar 35.
@@ -77,7 +80,11 @@ pub const HIP_ABDUCTION: RangeDeg = (-30.0, 45.0);
 pub const HIP_ROTATION: RangeDeg = (-45.0, 45.0);
 /// Knee flexion.
 pub const KNEE_FLEXION: RangeDeg = (0.0, 135.0);
-/// Ankle dorsiflexion (+) / plantar flexion (-).
-pub const ANKLE_DORSIFLEXION: RangeDeg = (-50.0, 20.0);
+/// Ankle dorsiflexion (+) / plantar flexion (-). Dorsiflexion to 35 deg, past the AAOS table's
+/// 20: that is the active range with the foot free, while a standing figure bends its ankles
+/// under its weight, and weight-bearing dorsiflexion (the knee-to-wall lunge) measures about 40
+/// deg in healthy adults (Bennell, K. et al. (1998). Intra-rater and inter-rater reliability of
+/// a weight-bearing lunge measure of ankle dorsiflexion. *Aust J Physiother* 44(3), 175-180).
+pub const ANKLE_DORSIFLEXION: RangeDeg = (-50.0, 35.0);
 /// Ankle (subtalar) inversion (+) / eversion (-).
 pub const ANKLE_INVERSION: RangeDeg = (-15.0, 35.0);

@@ -39,6 +39,8 @@ pub struct GroupProblem<'a> {
     pub settings: &'a Settings,
     /// Limits.
     pub limits: Limits<'a>,
+    /// The limbs held in the world: closed at every cell.
+    pub holds: &'a std::sync::Arc<crate::holds::Holds>,
 }
 
 /// A planned group.
@@ -217,7 +219,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
         set_workspace(pb, with_t, p, ws);
         pb.stage.free_with_strength(ws, margin)
     };
-    let mut ws = Workspace::new(pb.figure, pb.start);
+    let mut ws = Workspace::new(pb.figure, pb.start).with_holds(pb.holds);
     let margin = usable_margin(pb.settings.clearance_m, |m| {
         test(&mut ws, &start, m) && test(&mut ws, &goal, m)
     });
@@ -235,7 +237,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
     let axes_ref = &axes;
     let (result, stats) = {
         let free = |w: &mut Workspace, p: &[f64]| test(w, p, margin);
-        let make = || Workspace::new(pb.figure, pb.start);
+        let make = || Workspace::new(pb.figure, pb.start).with_holds(pb.holds);
         let mut rate = |p: &[f64]| {
             let strength = pb.stage.strength.as_ref();
             if pb.stage.lookahead.is_empty() && strength.is_none() {
@@ -253,7 +255,7 @@ pub fn plan_group(pb: &GroupProblem) -> Result<GroupOutcome, GroupFailure> {
         };
         // Validation of the found path between lattice nodes (a small step in t may move the
         // levels below a lot): the shared rule of `first_blocked`, at half the margin.
-        let mut check = Workspace::new(pb.figure, pb.start);
+        let mut check = Workspace::new(pb.figure, pb.start).with_holds(pb.holds);
         let mut repair = |w: &[Vec<f64>]| {
             let dense = search::densify(axes_ref, w, &max_step);
             let mut cfg = pb.start.clone();
@@ -404,9 +406,10 @@ mod tests {
             goal: &problem.goal,
             settings: &settings,
             limits: Limits::NONE,
+            holds: &problem.limb_holds,
         };
         let axes = axes_of(&pb, false);
-        let mut ws = Workspace::new(pb.figure, pb.start);
+        let mut ws = Workspace::new(pb.figure, pb.start).with_holds(pb.holds);
         // Points across the group's lattice, some free and some not.
         let points: Vec<Vec<f64>> = (0..200)
             .map(|k| {
@@ -470,6 +473,7 @@ mod tests {
             goal: &problem.goal,
             settings: &settings,
             limits: Limits::NONE,
+            holds: &problem.limb_holds,
         };
         let (s, g) = (&problem.start.q, &problem.goal.q);
         let mut cfg = problem.start.clone();

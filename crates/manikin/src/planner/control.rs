@@ -183,7 +183,13 @@ fn over_capacity_at(problem: &Problem, c: &Config) -> Option<(DofId, f64, f64)> 
     let mut data = crate::kinematics::KinematicsData::new(fig);
     crate::kinematics::forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
     let mut tau = vec![0.0; fig.dof_count()];
-    crate::strength::required_torque(fig, &data, &problem.loads, &mut tau);
+    crate::strength::required_torque_held(
+        fig,
+        &data,
+        &problem.loads,
+        &problem.limb_holds,
+        &mut tau,
+    );
     let all: Vec<DofId> = (0..fig.dof_count()).map(DofId::from_index).collect();
     problem.strength.first_over(&all, &c.q, &tau)
 }
@@ -658,6 +664,22 @@ fn scheme_try(problem: &Problem, result: &PlanResult) -> SchemeTry {
     }
 }
 
+/// The status of a hold broken `at` the start, the goal, or a frame.
+fn hold_not_kept(b: crate::holds::HoldBreak, at: String, stats: PlanStats) -> PlanResult {
+    PlanResult {
+        status: PlanStatus::HoldNotKept {
+            hold: b.hold.clone(),
+            message: format!(
+                "{b} at the {at}; move the hold within the limb's reach, or free the limb"
+            ),
+            at,
+        },
+        motion: None,
+        chain: None,
+        stats,
+    }
+}
+
 /// One grouping scheme's plan: the Control algorithm with `problem`'s grouping as it is.
 fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     let t0 = Instant::now();
@@ -681,6 +703,16 @@ fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> P
         deadline,
         progress,
     };
+
+    // The start and goal must keep the holds.
+    for (c, at) in [(start, "start"), (goal, "goal")] {
+        if let Err((_, b)) = problem
+            .limb_holds
+            .close_frames(&problem.figure, &mut [c.clone()])
+        {
+            return hold_not_kept(b, at.to_string(), stats);
+        }
+    }
 
     // With strength enforced, the start and goal themselves must be within capacity.
     if settings.strength.enforce {
@@ -754,6 +786,12 @@ fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> P
     progress.start("playback", 0);
     let played = playback::play(problem, settings, &chain, below, &mut stats);
     progress.finish(!played.verified, 0);
+    if let Err((k, b)) = problem
+        .limb_holds
+        .close_frames(&problem.figure, &mut played.frames.clone())
+    {
+        return hold_not_kept(b, format!("frame {k}"), stats);
+    }
     if progress.is_cancelled() {
         return cancelled("refinement", stats);
     }

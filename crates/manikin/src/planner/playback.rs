@@ -45,8 +45,16 @@ pub fn play(
     top: usize,
     stats: &mut PlanStats,
 ) -> Motion {
+    let fig = &problem.figure;
     let frames = frames_of(
-        |p, c| chain.evaluate(top, p, c),
+        |p, c| {
+            chain.evaluate(top, p, c);
+            // The held limbs follow (a frame where a hold breaks is found by the caller's
+            // closing of the frames, which names it).
+            let _ = problem
+                .limb_holds
+                .close_frames(fig, std::slice::from_mut(c));
+        },
         &problem.start,
         settings.playback_frames,
     );
@@ -166,7 +174,13 @@ pub(super) fn verify(problem: &Problem, out: &[Config]) -> Verification {
         let c = &out[k];
         forward_kinematics(fig, &c.root.transform(), &c.q, data);
         let mut tau = vec![0.0; fig.dof_count()];
-        crate::strength::required_torque(fig, data, &problem.loads, &mut tau);
+        crate::strength::required_torque_held(
+            fig,
+            data,
+            &problem.loads,
+            &problem.limb_holds,
+            &mut tau,
+        );
         let mut found = world
             .contacts(fig, data, 0.0)
             .first()

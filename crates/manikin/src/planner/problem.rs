@@ -5,11 +5,14 @@
 //! file; Rust and Python callers build one by hand. The collision world is built, and every
 //! shape pair checked to be answerable, when the problem is made.
 
+use std::sync::Arc;
+
 use thiserror::Error;
 
 use crate::collision::{Body, CollisionWorld, Held};
 use crate::cspace::{default_grouping, BranchSpec, Config, Grouping, GroupingError};
 use crate::geometry::GeometryError;
+use crate::holds::Holds;
 use crate::ids::DofId;
 use crate::model::Figure;
 use crate::scene::Scene;
@@ -80,6 +83,9 @@ pub struct Problem {
     pub strength: StrengthModel,
     /// Loads on the figure: held objects' weights and external forces.
     pub loads: Vec<Load>,
+    /// Hands and feet held in the world (standing is the two feet): their limbs are solved, not
+    /// planned ([`crate::holds`]).
+    pub limb_holds: Arc<Holds>,
     world: CollisionWorld,
 }
 
@@ -131,10 +137,12 @@ impl Problem {
         }
         let world = CollisionWorld::new(&figure, &scene)?.with_held(holds.clone())?;
         let specs = default_grouping(&figure);
-        let grouping = plan_grouping(&figure, &specs, None, &start, &goal)?;
+        let limb_holds = Arc::new(Holds::none(&figure));
+        let grouping = plan_grouping(&figure, &specs, None, &start, &goal, &limb_holds)?;
         let loads = held_loads(&holds, &scene);
         let strength = StrengthModel::none(&figure);
         Ok(Problem {
+            limb_holds,
             name: name.to_string(),
             figure,
             scene,
@@ -155,8 +163,28 @@ impl Problem {
         specs: &[BranchSpec],
         order: Option<&[String]>,
     ) -> Result<Problem, ProblemError> {
-        self.grouping = plan_grouping(&self.figure, specs, order, &self.start, &self.goal)?;
+        self.grouping = plan_grouping(
+            &self.figure,
+            specs,
+            order,
+            &self.start,
+            &self.goal,
+            &self.limb_holds,
+        )?;
         Ok(self)
+    }
+
+    /// The same problem with these limbs held (then grouped again by `specs` and `order`, the
+    /// held limbs' DOFs left out of planning). Start and goal should keep the holds; the task
+    /// module solves them so.
+    pub fn with_limb_holds(
+        mut self,
+        holds: Holds,
+        specs: &[BranchSpec],
+        order: Option<&[String]>,
+    ) -> Result<Problem, ProblemError> {
+        self.limb_holds = Arc::new(holds);
+        self.with_grouping(specs, order)
     }
 
     /// The same problem with these capacities.
@@ -220,15 +248,17 @@ impl Problem {
 }
 
 /// The grouping of `specs` for a plan from `start` to `goal`: a DOF that changes must lie on a
-/// planned branch.
+/// planned branch, unless a hold solves it.
 fn plan_grouping(
     figure: &Figure,
     specs: &[BranchSpec],
     order: Option<&[String]>,
     start: &Config,
     goal: &Config,
+    holds: &Holds,
 ) -> Result<Grouping, ProblemError> {
-    let changes = |d: DofId| (goal.q[d.index()] - start.q[d.index()]).abs() > 1e-9;
+    let changes =
+        |d: DofId| !holds.is_held(d) && (goal.q[d.index()] - start.q[d.index()]).abs() > 1e-9;
     let grouping = Grouping::build(figure, specs, order, &changes)?;
     let unplanned = (0..figure.dof_count()).map(DofId::from_index).find(|d| {
         changes(*d)

@@ -23,9 +23,18 @@ pub const MOVING_FRACTION: f64 = 0.05;
 /// A joint is near its limit within this (rad; 5 degrees).
 pub const NEAR_LIMIT_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
-/// Whether `q` is within [`NEAR_LIMIT_RAD`] of either end of `dof`'s range.
+/// Whether `q` is within [`NEAR_LIMIT_RAD`] of an end of `dof`'s range that is not by its
+/// neutral (0): a joint pressed to the end of its range, not a knee straight at full extension
+/// or a clavicle resting 5 degrees above its depression limit, which is how a person stands (an
+/// end within [`NEAR_LIMIT_RAD`] of neutral is the neutral region itself). A free root's
+/// prismatic DOFs have no range of motion: never.
 pub fn near_limit(dof: &crate::model::Dof, q: f64) -> bool {
-    q - dof.lower_rad < NEAR_LIMIT_RAD || dof.upper_rad - q < NEAR_LIMIT_RAD
+    if dof.kind == crate::model::DofKind::Prismatic {
+        return false;
+    }
+    let by_neutral = |limit: f64| limit.abs() <= NEAR_LIMIT_RAD + 1e-9;
+    (q - dof.lower_rad < NEAR_LIMIT_RAD && !by_neutral(dof.lower_rad))
+        || (dof.upper_rad - q < NEAR_LIMIT_RAD && !by_neutral(dof.upper_rad))
 }
 /// A limb counts as moving in the motion when one of its DOFs travels more than this (rad; 1
 /// degree in all).
@@ -233,7 +242,9 @@ pub fn quality(problem: &Problem, motion: &Motion) -> Quality {
     let dof_peak: Vec<f64> = (0..fig.dof_count())
         .map(|d| speed.iter().map(|v| v[d].abs()).fold(0.0, f64::max))
         .collect();
-    let near = |d: usize, q: f64| near_limit(&fig.dofs()[d], q);
+    let near = |d: usize, q: f64| {
+        !fig.is_root_dof(crate::ids::DofId::from_index(d)) && near_limit(&fig.dofs()[d], q)
+    };
     let at_ends: Vec<bool> = (0..fig.dof_count())
         .map(|d| n > 0 && (near(d, frames[0].q[d]) || near(d, frames[n - 1].q[d])))
         .collect();

@@ -157,11 +157,20 @@ pub enum PlanStatus {
         /// A sentence for the user.
         message: String,
     },
+    /// A held hand or foot cannot stay on its hold ([`crate::holds`]).
+    HoldNotKept {
+        /// The hold (the held link's name).
+        hold: String,
+        /// Where it breaks: `start`, `goal`, or `frame K` of the played motion.
+        at: String,
+        /// A sentence for the user.
+        message: String,
+    },
 }
 
 impl PlanStatus {
     /// Its name in `motion.json` and the API: `solved`, `no_path`, `budget_exhausted`,
-    /// `cancelled` or `strength_infeasible`.
+    /// `cancelled`, `strength_infeasible` or `hold_not_kept`.
     pub fn name(&self) -> &'static str {
         match self {
             PlanStatus::Solved => "solved",
@@ -169,6 +178,7 @@ impl PlanStatus {
             PlanStatus::BudgetExhausted { .. } => "budget_exhausted",
             PlanStatus::Cancelled { .. } => "cancelled",
             PlanStatus::StrengthInfeasible { .. } => "strength_infeasible",
+            PlanStatus::HoldNotKept { .. } => "hold_not_kept",
         }
     }
 
@@ -179,7 +189,8 @@ impl PlanStatus {
             PlanStatus::NoPath { message, .. }
             | PlanStatus::BudgetExhausted { message, .. }
             | PlanStatus::Cancelled { message, .. }
-            | PlanStatus::StrengthInfeasible { message, .. } => Some(message),
+            | PlanStatus::StrengthInfeasible { message, .. }
+            | PlanStatus::HoldNotKept { message, .. } => Some(message),
         }
     }
 }

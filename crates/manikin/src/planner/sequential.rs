@@ -116,6 +116,7 @@ pub(super) fn group_stage<'a>(
         stage.strength = Some(StageStrength::new(
             &problem.strength,
             &problem.loads,
+            &problem.limb_holds,
             &settings.strength,
             fig,
             dofs,
@@ -156,6 +157,7 @@ pub fn plan_branch(
             goal: &problem.goal,
             settings,
             limits,
+            holds: &problem.limb_holds,
         };
         progress.start(&group.name, how.attempt);
         let outcome = plan_group(&pb);

@@ -16,11 +16,13 @@
 //! groups infeasible, since the projected distal posture is only a guess.
 
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 use super::settings::StrengthWeights;
 use crate::collision::{CollisionWorld, Held};
 use crate::cspace::{Config, VALIDATION_STEP};
 use crate::geometry::Transform;
+use crate::holds::Holds;
 use crate::ids::{DofId, LinkId};
 use crate::kinematics::KinematicsData;
 use crate::model::Figure;
@@ -70,6 +72,8 @@ pub struct StageStrength<'a> {
     pub model: &'a StrengthModel,
     /// The loads on the figure.
     pub loads: &'a [Load],
+    /// The limbs held in the world: their supports carry the figure.
+    pub holds: &'a Holds,
     /// Enforcement and cost weights.
     pub weights: &'a StrengthWeights,
     /// DOFs whose required torque is checked and costed.
@@ -88,6 +92,7 @@ impl StageStrength<'_> {
     pub fn new<'s>(
         model: &'s StrengthModel,
         loads: &'s [Load],
+        holds: &'s Holds,
         weights: &'s StrengthWeights,
         figure: &Figure,
         dofs: Vec<DofId>,
@@ -96,6 +101,7 @@ impl StageStrength<'_> {
         StageStrength {
             model,
             loads,
+            holds,
             weights,
             dofs,
             group_dofs,
@@ -106,7 +112,13 @@ impl StageStrength<'_> {
     /// The first checked DOF over its capacity at the posture in `ws` (its torques are
     /// computed into `ws.tau`): `(dof, required, capacity)`.
     pub fn over_capacity(&self, figure: &Figure, ws: &mut Workspace) -> Option<(DofId, f64, f64)> {
-        crate::strength::required_torque(figure, &ws.data, self.loads, &mut ws.tau);
+        crate::strength::required_torque_held(
+            figure,
+            &ws.data,
+            self.loads,
+            self.holds,
+            &mut ws.tau,
+        );
         self.model.first_over(&self.dofs, &ws.cfg.q, &ws.tau)
     }
 
@@ -126,7 +138,13 @@ impl StageStrength<'_> {
         if s.comfort_weight == 0.0 && s.fatigue_weight == 0.0 && s.work_weight == 0.0 {
             return 0.0;
         }
-        crate::strength::required_torque(figure, &ws.data, self.loads, &mut ws.tau);
+        crate::strength::required_torque_held(
+            figure,
+            &ws.data,
+            self.loads,
+            self.holds,
+            &mut ws.tau,
+        );
         let (q, tau) = (&ws.cfg.q, &ws.tau);
         let (mut sum, mut n) = (0.0, 0);
         for d in &self.dofs {
@@ -160,6 +178,12 @@ pub struct Workspace {
     pub data: KinematicsData,
     /// Its required torques (N m), one per DOF.
     pub tau: Vec<f64>,
+    /// The limbs held in the world, closed at every [`Workspace::update_kinematics`].
+    pub holds: Option<Arc<Holds>>,
+    /// Whether a hold could not be kept at the configuration (then it is not free).
+    pub hold_broken: bool,
+    /// Recent closures of the held limbs.
+    pub hold_cache: crate::holds::HoldCache,
 }
 
 impl Workspace {
@@ -169,17 +193,36 @@ impl Workspace {
             cfg: like.clone(),
             data: KinematicsData::new(figure),
             tau: vec![0.0; figure.dof_count()],
+            holds: None,
+            hold_broken: false,
+            hold_cache: Default::default(),
         }
     }
 
-    /// Sets the forward kinematics to the workspace's configuration.
+    /// The same workspace closing `holds` (none kept when they are empty).
+    pub fn with_holds(mut self, holds: &Arc<Holds>) -> Workspace {
+        self.holds = (!holds.is_empty()).then(|| holds.clone());
+        self
+    }
+
+    /// Sets the forward kinematics to the workspace's configuration, the held limbs first
+    /// solved to keep their holds ([`Holds::close`]; [`Workspace::hold_broken`] says whether
+    /// they could be).
     pub fn update_kinematics(&mut self, figure: &Figure) {
-        crate::kinematics::forward_kinematics(
-            figure,
-            &self.cfg.root.transform(),
-            &self.cfg.q,
-            &mut self.data,
-        );
+        let root = self.cfg.root.transform();
+        self.hold_broken = match &self.holds {
+            Some(h) => !h.close_cached(
+                figure,
+                &root,
+                &mut self.cfg.q,
+                &mut self.data,
+                &mut self.hold_cache,
+            ),
+            None => {
+                crate::kinematics::forward_kinematics(figure, &root, &self.cfg.q, &mut self.data);
+                false
+            }
+        };
     }
 }
 
@@ -371,6 +414,9 @@ impl Stage<'_> {
     /// Whether the posture in `ws` (its kinematics up to date) is free at this stage with
     /// clearance `margin`.
     pub fn free(&self, ws: &Workspace, margin: f64) -> bool {
+        if ws.hold_broken {
+            return false;
+        }
         let mut n = 0u64;
         let ok = self.free_counted(&ws.data, &ws.cfg.q, margin, &mut n);
         self.checks.fetch_add(n, Ordering::Relaxed);

@@ -52,12 +52,15 @@ pub fn held_loads(holds: &[Held], scene: &Scene) -> Vec<Load> {
 }
 
 /// Writes into `tau` (one entry per DOF, N m) the static torque the posture in `data` requires
-/// at every DOF, with `loads` acting.
+/// at every DOF, with `loads` acting (0 at a free root's DOFs).
 pub fn required_torque(figure: &Figure, data: &KinematicsData, loads: &[Load], tau: &mut [f64]) {
     tau.iter_mut().for_each(|t| *t = 0.0);
     let mut add = |link: LinkId, point_world: Vec3, force: Vec3| {
-        for &d in figure.chain_dofs(link) {
-            let o = data.joint_origin[figure.dof(d).joint.index()];
+        // A free root's DOFs are the floating base: no muscle drives them (what holds the
+        // figure up is a support's force on a held limb, among the `loads`).
+        let root_dofs = figure.root_dofs().len();
+        for &d in &figure.chain_dofs(link)[root_dofs..] {
+            let o = data.dof_origin[d.index()];
             // the generalized force of `force` on DOF d is (a x (p - o)) . F; the joints must
             // supply its opposite
             tau[d.index()] -= data.dof_axis[d.index()].cross(point_world - o).dot(force);
@@ -74,6 +77,61 @@ pub fn required_torque(figure: &Figure, data: &KinematicsData, loads: &[Load], t
         let p = data.world_point(load.link, load.point_m);
         add(load.link, p, load.force_n);
     }
+}
+
+/// [`required_torque`] of a figure held by `holds` (feet on the floor, hands on holds): the
+/// holds' supports carry the figure's weight and the loads ([`crate::holds::support_forces`]),
+/// so that the legs of a standing figure bear its body and the arms of a hanging one its weight.
+/// Without holds, the same as [`required_torque`] (and allocation-free).
+pub fn required_torque_held(
+    figure: &Figure,
+    data: &KinematicsData,
+    loads: &[Load],
+    holds: &crate::holds::Holds,
+    tau: &mut [f64],
+) {
+    if holds.is_empty() {
+        return required_torque(figure, data, loads, tau);
+    }
+    let all = with_supports(figure, data, loads, holds);
+    required_torque(figure, data, &all, tau);
+}
+
+/// `loads` and the holds' support forces that balance them and the figure's weight in `data`.
+pub fn with_supports(
+    figure: &Figure,
+    data: &KinematicsData,
+    loads: &[Load],
+    holds: &crate::holds::Holds,
+) -> Vec<Load> {
+    let mut weights: Vec<(Vec3, Vec3)> = figure
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| l.mass_kg > 0.0)
+        .map(|(i, l)| {
+            (
+                data.world_point(LinkId::from_index(i), l.com_m),
+                Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2),
+            )
+        })
+        .collect();
+    weights.extend(
+        loads
+            .iter()
+            .map(|l| (data.world_point(l.link, l.point_m), l.force_n)),
+    );
+    let mut all = loads.to_vec();
+    all.extend(
+        crate::holds::support_forces(holds, data, &weights)
+            .into_iter()
+            .map(|(link, point_m, force_n)| Load {
+                link,
+                point_m,
+                force_n,
+            }),
+    );
+    all
 }
 
 /// The effort of holding the posture in `data` (angles `q`) with `loads`: the sum over the DOFs

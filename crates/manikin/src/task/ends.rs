@@ -9,12 +9,13 @@ use super::TaskError;
 use crate::collision::{CollisionWorld, Held};
 use crate::cspace::Config;
 use crate::geometry::{quat_from_rpy, Transform, Vec3};
+use crate::holds::{Hold, Holds};
 use crate::ids::{LinkId, ObjectId};
 use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
 use crate::scene::Scene;
-use crate::strength::{effort, held_loads, Load, StrengthModel, GRAVITY_M_S2};
+use crate::strength::{effort, held_loads, with_supports, Load, StrengthModel, GRAVITY_M_S2};
 
 /// An end's inverse-kinematics problem and what the solver found.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,28 +26,34 @@ pub struct EndIk {
     pub result: IkResult,
 }
 
-/// The start and goal of a task, with the objects held and the inverse kinematics solved.
+/// The start and goal of a task, with the objects held, the limbs held in the world, and the
+/// inverse kinematics solved.
 pub(super) struct Ends {
     pub start: Config,
     pub goal: Config,
     pub holds: Vec<Held>,
+    pub limb_holds: Holds,
     pub start_ik: Option<EndIk>,
     pub goal_ik: Option<EndIk>,
 }
 
-/// The start and goal of `spec`: their postures and roots, then the start's targets solved with
-/// each held object allowed to touch its holder, the objects held where the start posture puts
-/// them, and the goal's targets solved with the held objects carried; the effort of a posture
-/// is measured with `strength`'s capacities and the held objects' weights.
+/// The start and goal of `spec`: their postures and roots, the limbs held in the world where
+/// the start posture puts them (both feet when the figure `stands`), then the start's targets
+/// solved with each held object allowed to touch its holder, the objects held where the start
+/// posture puts them, and the goal's targets solved with the held objects carried; every
+/// end's inverse kinematics keeps the holds, and the effort of a posture is measured with
+/// `strength`'s capacities, the held objects' weights and the holds' supports.
 pub(super) fn ends_of(
     ctx: &Ctx,
     spec: &TaskFile,
     figure: &Figure,
     scene: &Scene,
     strength: &StrengthModel,
+    stands: bool,
 ) -> Result<Ends, TaskError> {
     let mut start = end_of(ctx, "start", &spec.start, figure)?;
     let mut goal = end_of(ctx, "goal", &spec.goal, figure)?;
+    let limb_holds = limb_holds_of(ctx, spec, figure, &start, stands)?;
     let seed = spec.planner.seed.max(0) as u64;
     // A posture pushed clear of contacts keeps half the planner's clearance (the margin its
     // paths keep), where that is a usable number (it is checked with the settings).
@@ -61,9 +68,10 @@ pub(super) fn ends_of(
         strength,
         loads: &none,
         from: None,
+        holds: &limb_holds,
     };
     let held_names = held_names(ctx, spec, figure, scene)?;
-    let start_ik = if spec.start.targets.is_empty() {
+    let start_ik = if spec.start.targets.is_empty() && kept(figure, &limb_holds, &start) {
         None
     } else {
         let mut grasp_scene = scene.clone();
@@ -111,7 +119,7 @@ pub(super) fn ends_of(
     forward_kinematics(figure, &start.root.transform(), &start.q, &mut data);
     let holds: Vec<Held> = held_names
         .iter()
-        .zip(&spec.holds)
+        .zip(spec.holds.iter().filter(|h| h.object.is_some()))
         .map(|((object, link), h)| {
             let world_from_object = scene.object(*object).world_from_object;
             // The object's own axis that points up where it is picked up.
@@ -127,7 +135,7 @@ pub(super) fn ends_of(
     let world = CollisionWorld::new(figure, scene)
         .and_then(|w| w.with_held(holds.clone()))
         .map_err(|e| ctx.invalid("scene", e.to_string()))?;
-    let goal_ik = if spec.goal.targets.is_empty() {
+    let goal_ik = if spec.goal.targets.is_empty() && kept(figure, &limb_holds, &goal) {
         None
     } else {
         let carried = held_loads(&holds, scene);
@@ -147,10 +155,17 @@ pub(super) fn ends_of(
             },
         )?)
     };
+    // The held limbs exactly on their holds (the inverse kinematics stops within its tolerance);
+    // an end that cannot keep them is the planner's to report.
+    let mut data = KinematicsData::new(figure);
+    for c in [&mut start, &mut goal] {
+        let _ = limb_holds.close(figure, &c.root.transform(), &mut c.q, &mut data);
+    }
     Ok(Ends {
         start,
         goal,
         holds,
+        limb_holds,
         start_ik,
         goal_ik,
     })
@@ -208,6 +223,8 @@ struct Solving<'a> {
     loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
     /// The posture the end is reached from (the start, for the goal), if any.
     from: Option<&'a Config>,
+    /// The limbs held in the world: their supports carry the figure.
+    holds: &'a Holds,
 }
 
 /// Points of the straight line from the start to a goal posture checked when goals are ranked
@@ -273,6 +290,7 @@ fn solve_targets(
             orientation,
         });
     }
+    targets.extend(hold_targets(how.holds));
     let root_t: Transform = config.root.transform();
     let mut scratch = KinematicsData::new(figure);
     // With `comfort` (the default), the most comfortable of the collision-free postures that
@@ -283,7 +301,8 @@ fn solve_targets(
         ..Default::default()
     };
     let effort = |data: &KinematicsData, q: &[f64]| {
-        EFFORT_WEIGHT * effort(figure, strength, data, q, &loads(data))
+        let loads = with_supports(figure, data, &loads(data), how.holds);
+        EFFORT_WEIGHT * effort(figure, strength, data, q, &loads)
     };
     let mut solve = |opts: &IkOptions| {
         ik::solve_with_effort(
@@ -376,20 +395,20 @@ fn held_names(
     let mut held_names = Vec::new();
     for (i, h) in spec.holds.iter().enumerate() {
         let key = format!("holds[{i}]");
+        let Some(name) = &h.object else {
+            continue;
+        };
         let link = ctx.link(figure, &format!("{key}.link"), &h.link)?;
-        let object = scene.object_by_name(&h.object).ok_or_else(|| {
+        let object = scene.object_by_name(name).ok_or_else(|| {
             ctx.invalid(
                 &format!("{key}.object"),
-                format!("no object is named `{}`", h.object),
+                format!("no object is named `{name}`"),
             )
         })?;
         if !scene.object(object).holdable {
             return Err(ctx.invalid(
                 &format!("{key}.object"),
-                format!(
-                    "`{}` is an obstacle; only [[scene.objects]] can be held",
-                    h.object
-                ),
+                format!("`{name}` is an obstacle; only [[scene.objects]] can be held"),
             ));
         }
         if let Some(d) = h.keep_upright_deg {
@@ -402,12 +421,122 @@ fn held_names(
             }
         }
         if held_names.iter().any(|(o, _)| *o == object) {
-            return Err(ctx.invalid(
-                &format!("{key}.object"),
-                format!("`{}` is held twice", h.object),
-            ));
+            return Err(ctx.invalid(&format!("{key}.object"), format!("`{name}` is held twice")));
         }
         held_names.push((object, link));
     }
     Ok(held_names)
+}
+
+/// Whether `c` keeps every hold (to the holds' tolerance).
+fn kept(figure: &Figure, holds: &Holds, c: &Config) -> bool {
+    let mut data = KinematicsData::new(figure);
+    forward_kinematics(figure, &c.root.transform(), &c.q, &mut data);
+    holds.residuals(&data).iter().all(|(dp, dr)| {
+        *dp <= crate::holds::HOLD_TOLERANCE_M && *dr <= crate::holds::HOLD_TOLERANCE_RAD
+    })
+}
+
+/// The holds as inverse-kinematics targets (an end's postures are solved to keep them).
+fn hold_targets(holds: &Holds) -> Vec<IkTarget> {
+    holds
+        .holds
+        .iter()
+        .map(|h| IkTarget {
+            link: h.link,
+            point_local: h.point_local,
+            position: h.at,
+            orientation: h.rotation,
+        })
+        .collect()
+}
+
+/// The limbs held in the world: each `[[holds]]` entry with a `place` or `place_m` (and no
+/// `object`), and, when the figure `stands`, each foot the entries do not hold, where and as it
+/// is in the `start` posture.
+fn limb_holds_of(
+    ctx: &Ctx,
+    spec: &TaskFile,
+    figure: &Figure,
+    start: &Config,
+    stands: bool,
+) -> Result<Holds, TaskError> {
+    let mut data = KinematicsData::new(figure);
+    forward_kinematics(figure, &start.root.transform(), &start.q, &mut data);
+    let mut holds: Vec<Hold> = Vec::new();
+    let mut keys: Vec<String> = Vec::new();
+    for (i, h) in spec.holds.iter().enumerate() {
+        let key = format!("holds[{i}]");
+        let placed = h.place.is_some() || h.place_m.is_some();
+        match (&h.object, placed) {
+            (Some(_), false) => continue,
+            (Some(_), true) => {
+                return Err(ctx.invalid(
+                    &key,
+                    "a hold either carries an `object` or keeps its link at a `place` / \
+                     `place_m` in the world, not both"
+                        .to_string(),
+                ))
+            }
+            (None, false) => {
+                return Err(ctx.invalid(
+                    &key,
+                    "a hold needs an `object` to carry, or a `place = \"start\"` or `place_m = \
+                     [x, y, z]` to keep its link at"
+                        .to_string(),
+                ))
+            }
+            (None, true) => {}
+        }
+        let link = ctx.link(figure, &format!("{key}.link"), &h.link)?;
+        let not_a_limb =
+            |e: crate::holds::HoldError| ctx.invalid(&format!("{key}.link"), e.to_string());
+        let hold = match (&h.place, h.place_m) {
+            (Some(p), None) if p == "start" => {
+                Hold::here(figure, &data, link, h.keep_orientation.unwrap_or(true))
+                    .map_err(not_a_limb)?
+            }
+            (Some(p), None) => {
+                return Err(ctx.invalid(
+                    &format!("{key}.place"),
+                    format!("`{p}` is not a place; use \"start\" (where the link is at the start) or `place_m = [x, y, z]`"),
+                ))
+            }
+            (None, Some(p)) => {
+                ctx.finite_all(&format!("{key}.place_m"), &p)?;
+                let mut hold =
+                    Hold::at(figure, link, Vec3::from_array(p)).map_err(not_a_limb)?;
+                if h.keep_orientation == Some(true) {
+                    hold.rotation = Some(data.world_from_link[link.index()].rotation);
+                }
+                hold
+            }
+            _ => {
+                return Err(ctx.invalid(
+                    &key,
+                    "give one of `place` and `place_m`, not both".to_string(),
+                ))
+            }
+        };
+        holds.push(hold);
+        keys.push(key);
+    }
+    if stands {
+        for foot in ["foot_l", "foot_r"] {
+            let Some(link) = figure.link_by_name(foot) else {
+                continue;
+            };
+            if holds.iter().any(|h| h.link == link) {
+                continue;
+            }
+            let hold = Hold::here(figure, &data, link, true)
+                .map_err(|e| ctx.invalid("figure.standing", e.to_string()))?;
+            holds.push(hold);
+            keys.push("figure.standing".into());
+        }
+    }
+    Holds::new(figure, holds).map_err(|e| {
+        let key = keys.last().cloned().unwrap_or_else(|| "holds".into());
+        ctx.invalid(&key, e.to_string())
+    })
 }

@@ -204,17 +204,37 @@ fn parse_error(text: &str, file: &str, e: &toml::de::Error) -> TaskError {
 /// Validates a parsed task file and builds its problem and settings.
 fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result<Task, TaskError> {
     let (figure, body) = figure_of(ctx, &spec)?;
+    // Standing (both feet held) unless the figure walks; the pelvis's own DOFs (the free root)
+    // move only when something holds the figure up.
+    let (a, b) = (&spec.start.root, &spec.goal.root);
+    let walks = a.position_m != b.position_m || a.heading_deg != b.heading_deg;
+    let held_in_world = spec.holds.iter().any(|h| h.object.is_none());
+    if walks && held_in_world {
+        return Err(ctx.invalid(
+            "holds",
+            "a hand or foot held in the world cannot come along while the figure walks (its root \
+             moves from start to goal); plan the walk and the held move as separate tasks"
+                .to_string(),
+        ));
+    }
+    let stands = spec.figure.standing && !walks;
+    let figure = if stands || held_in_world {
+        figure
+    } else {
+        figure.with_dofs_fixed(figure.root_dofs(), 0.0)
+    };
     let scene = validate::scene_of(ctx, &spec, &figure, base)?;
     let model = strength::model_of(ctx, &spec.strength, &figure, &body)?;
-    let ends = ends::ends_of(ctx, &spec, &figure, &scene, &model)?;
+    let ends = ends::ends_of(ctx, &spec, &figure, &scene, &model, stands)?;
     let branches = branches_of(&spec, &figure);
     let name = spec
         .task
         .name
         .clone()
         .unwrap_or_else(|| default_name.to_string());
+    let order = spec.grouping.order.as_deref();
     let problem = Problem::new(&name, figure, scene, ends.holds, ends.start, ends.goal)
-        .and_then(|p| p.with_grouping(&branches, spec.grouping.order.as_deref()))
+        .and_then(|p| p.with_limb_holds(ends.limb_holds, &branches, order))
         .map_err(|e| match e {
             ProblemError::UnplannedDof(_) => ctx.invalid("grouping.order", e.to_string()),
             ProblemError::Grouping(_) => ctx.invalid("grouping", e.to_string()),

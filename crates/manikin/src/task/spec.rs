@@ -27,7 +27,8 @@ pub struct TaskFile {
     /// The goal.
     #[serde(default)]
     pub goal: EndSpec,
-    /// Objects held by hands from the start to the goal.
+    /// Holds: objects held by hands from the start to the goal (`object`), and hands or feet
+    /// held in the world (`place`, `place_m`: the limb is solved to keep it, not planned).
     #[serde(default)]
     pub holds: Vec<HoldSpec>,
     /// Branches, Cspace groups and planning order.
@@ -174,6 +175,11 @@ pub struct FigureSpec {
     /// `"male"` or `"female"`.
     #[serde(default = "FigureSpec::default_sex")]
     pub sex: String,
+    /// Stand: both feet held where they start, flat, unless a `[[holds]]` entry holds them
+    /// otherwise (the pelvis may then lower, shift and tilt; hips, knees and ankles follow). Off
+    /// for a figure whose root moves over the floor (a walk), and with `standing = false`.
+    #[serde(default = "FigureSpec::default_standing")]
+    pub standing: bool,
 }
 
 impl FigureSpec {
@@ -189,6 +195,9 @@ impl FigureSpec {
     fn default_sex() -> String {
         "male".into()
     }
+    fn default_standing() -> bool {
+        true
+    }
 }
 
 impl Default for FigureSpec {
@@ -198,6 +207,7 @@ impl Default for FigureSpec {
             stature_m: Self::default_stature(),
             mass_kg: Self::default_mass(),
             sex: Self::default_sex(),
+            standing: Self::default_standing(),
         }
     }
 }
@@ -360,12 +370,19 @@ pub struct TargetSpec {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct HoldSpec {
-    /// A `[[scene.objects]]` name.
-    pub object: String,
-    /// The holding link.
+    /// A `[[scene.objects]]` name: the link holds (carries) this object.
+    pub object: Option<String>,
+    /// The holding or held link.
     pub link: String,
     /// Keep the object upright: how far it may tip from the way up it is picked up (deg).
     pub keep_upright_deg: Option<f64>,
+    /// Hold the link in the world where it is at the start: `"start"`.
+    pub place: Option<String>,
+    /// Hold the link's frame at this world point (m); the start posture is solved to reach it.
+    pub place_m: Option<[f64; 3]>,
+    /// Hold the link's orientation too, as it is at the start (default: true with
+    /// `place = "start"`, false with `place_m`).
+    pub keep_orientation: Option<bool>,
 }
 
 /// `[grouping]`.

@@ -543,7 +543,8 @@ fn track(
             n,
             dofs.iter().map(|d| {
                 let i = d.index();
-                style.line_pull * (line.q[i] - c.q[i]) + 1.0 * limit_push(fig.dof(*d), c.q[i])
+                style.line_pull * (line.q[i] - c.q[i])
+                    + 1.0 * limit_push(fig.dof(*d), c.q[i], f64::NAN)
             }),
         );
         if step > 0 && pos <= TOLERANCE.0 && ori <= TOLERANCE.1 + slack {

@@ -109,6 +109,10 @@ pub struct Refinement {
     pub before: Quality,
 }
 
+/// How far the refined motion's peak utilization may pass the played one's, as a fraction of it
+/// (see [`refined`]).
+const PEAK_SLACK: f64 = 0.02;
+
 /// Refines a played, verified motion (see the module docs). Returns the motion to keep (the
 /// refined one, or `played` when refinement is off or dropped), its `refinement` set.
 pub fn refine(problem: &Problem, settings: &Settings, played: Motion) -> Motion {
@@ -171,7 +175,17 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
     report.points_after = points.len();
     let samples = smooth(&checker, &points, &mut report);
     report.checks = checker.checks.get();
-    let (frames, times) = timed(problem, settings, &samples);
+    let (mut frames, times) = timed(problem, settings, &samples);
+    // The held limbs follow the timed frames (they were checked closed at every posture tried).
+    if let Err((k, b)) = problem
+        .limb_holds
+        .close_frames(&problem.figure, &mut frames)
+    {
+        report.reason = Some(format!(
+            "the refined motion breaks a hold at frame {k}: {b}"
+        ));
+        return (played, report);
+    }
     let duration = times[times.len() - 1];
     let refined = playback::verify(problem, &frames).into_motion(frames, times, duration);
     if let Some((at, what)) = &refined.first_contact {
@@ -182,9 +196,10 @@ fn refined(problem: &Problem, settings: &Settings, played: Motion) -> (Motion, R
     }
     let new_peak = refined.peak_utilization().map(|p| p.0);
     // The shortcuts and the curve keep every checked posture at or under the played peak;
-    // frames between checked postures may differ from it by rounding (1e-3 of it at most).
+    // frames between checked postures may differ from it by rounding, and, with held limbs,
+    // by the legs' closure between checked postures (2 % of it at most).
     if let (Some(a), Some(b)) = (peak, new_peak) {
-        if b > a + 1e-3 * a.max(1.0) {
+        if b > a + PEAK_SLACK * a.max(1.0) {
             report.reason = Some(format!(
                 "the refined motion's peak utilization {b:.3} is over the played one's {a:.3}"
             ));
@@ -217,7 +232,9 @@ impl<'a> Checker<'a> {
             stage,
             margin: 0.0,
             peak,
-            ws: std::cell::RefCell::new(Workspace::new(fig, &problem.start)),
+            ws: std::cell::RefCell::new(
+                Workspace::new(fig, &problem.start).with_holds(&problem.limb_holds),
+            ),
             checks: std::cell::Cell::new(0),
         };
         // Half the planner's clearance (the margin its paths keep between lattice nodes), less
@@ -242,7 +259,13 @@ impl<'a> Checker<'a> {
         };
         let fig = &self.problem.figure;
         let Workspace { data, tau, .. } = &mut *ws;
-        crate::strength::required_torque(fig, data, &self.problem.loads, tau);
+        crate::strength::required_torque_held(
+            fig,
+            data,
+            &self.problem.loads,
+            &self.problem.limb_holds,
+            tau,
+        );
         let model = &self.problem.strength;
         !tau.iter().enumerate().any(|(d, t)| {
             model
