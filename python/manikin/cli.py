@@ -81,13 +81,11 @@ def _print_check(console: Console, report: CheckReport) -> None:
     if d["holds"]:
         console.print("holds: " + ", ".join(f"{_t(o)} in {_t(link)}" for o, link in d["holds"]))
     if d["held_in_world"]:
-        console.print(
-            "held in the world: "
-            + ", ".join(
-                f"{_t(link)} at ({', '.join(f'{x:.3f}' for x in at)})" + (", turned as it starts" if turned else "")
-                for link, at, turned in d["held_in_world"]
-            )
-        )
+        held = []
+        for link, at, turned in d["held_in_world"]:
+            where = ", ".join(f"{x:.3f}" for x in at)
+            held.append(f"{_t(link)} at ({where})" + (", turned as it starts" if turned else ""))
+        console.print("held in the world: " + "; ".join(held))
     groups = Table(title="branches and Cspace groups", show_edge=False, header_style="bold")
     for col in ("branch", "planned", "group", "DOFs", "moves"):
         groups.add_column(col)

@@ -168,8 +168,9 @@ def test_example_plans_and_coal_verifies_the_glb(name: str, planned: Callable[[s
     assert motion["format"] == "manikin.motion" and motion["status"] == "solved"
     assert motion["verification"]["verified"] is True
     assert len(motion["frames"]) == result["frames"]
-    assert np.allclose(np.radians(motion["frames"][0]["q_deg"]), joint_q(motion, task, task.start_q), atol=1e-9)
-    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), joint_q(motion, task, task.goal_q), atol=1e-9)
+    first, last = (np.radians(motion["frames"][k]["q_deg"]) for k in (0, -1))
+    assert np.allclose(first, joint_q(motion, task, task.start_q), atol=1e-9)
+    assert np.allclose(last, joint_q(motion, task, task.goal_q), atol=1e-9)
 
 
 def joint_q(motion: dict[str, Any], task: manikin.Task, q: np.ndarray) -> np.ndarray:
@@ -472,7 +473,8 @@ def test_grid_mode_plans_and_coal_verifies_the_glb(name: str, tmp_path: Path) ->
     result = verify_glb(out / "motion.glb")
     assert result["contacts"] == [], result["contacts"][:5]
     task = manikin.Task.load(EXAMPLES / f"{name}.toml")
-    assert np.allclose(np.radians(motion["frames"][-1]["q_deg"]), joint_q(motion, task, task.goal_q), atol=1e-9)
+    last = np.radians(motion["frames"][-1]["q_deg"])
+    assert np.allclose(last, joint_q(motion, task, task.goal_q), atol=1e-9)
     if name == "walk-around":
         # the walk turns the short way: no more than half a turn of heading in all
         heading = np.unwrap(np.radians([f["root"][3] for f in motion["frames"]]))
