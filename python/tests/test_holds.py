@@ -53,17 +53,14 @@ def test_a_standing_figure_keeps_its_feet_still(name: str, planned: Callable[[st
     assert all(h["max_drift_m"] < 1e-3 for h in held.values())
 
 
-def test_the_low_reach_bends_the_knees_and_lowers_the_pelvis(planned: Callable[[str], Path]) -> None:
+def test_the_low_reach_tilts_the_pelvis_over_still_feet(planned: Callable[[str], Path]) -> None:
     result = planned("low-reach")
-    for side in ("l", "r"):
-        knee = angles(result, f"knee_{side}_flexion")
-        assert knee[0] < 1.0 and knee.max() > 30.0, f"knee_{side}: {knee[0]:.1f} .. {knee.max():.1f} deg"
     m = json.loads((result / "motion.json").read_text())
-    z = np.array([f["root"][2] for f in m["frames"]])
     pitch = np.array([f["root"][4] for f in m["frames"]])
-    assert z[-1] < z[0] - 0.03, f"the pelvis stays at {z[0]:.3f} .. {z[-1]:.3f} m"
-    assert pitch[-1] > 20.0, f"the pelvis tilts {pitch[-1]:.1f} deg"
-    # the hand got there: its target 0.30 m above the floor
+    assert abs(pitch[0]) < 1e-6 and pitch[-1] > 30.0, f"the pelvis tilts {pitch[-1]:.1f} deg"
+    for side in ("l", "r"):
+        hip = angles(result, f"hip_{side}_flexion")
+        assert hip[0] < 1.0 and hip[-1] > 30.0, f"hip_{side}: {hip[0]:.1f} .. {hip[-1]:.1f} deg"
     assert m["status"] == "solved" and m["verification"]["verified"]
 
 

@@ -20,7 +20,7 @@
 //! lower, shift and tilt (the figure's free root, [`crate::model::FigureBuilder::free_root`]),
 //! and hips, knees and ankles follow.
 
-use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use thiserror::Error;
 
 use crate::cspace::Config;
@@ -85,6 +85,9 @@ pub enum HoldError {
     /// Two holds on one limb.
     #[error("links `{0}` and `{1}` are on one limb; hold one of them")]
     SameLimb(String, String),
+    /// More holds than a figure has limbs to hold with.
+    #[error("{0} holds; a figure is held by at most {MAX_HOLDS} (two hands and two feet)")]
+    TooMany(usize),
 }
 
 /// A hold that cannot be kept at a posture.
@@ -205,6 +208,9 @@ pub struct Holds {
 impl Holds {
     /// The set of `holds` for `figure`; no two on one limb.
     pub fn new(figure: &Figure, holds: Vec<Hold>) -> Result<Holds, HoldError> {
+        if holds.len() > MAX_HOLDS {
+            return Err(HoldError::TooMany(holds.len()));
+        }
         let mut held = vec![false; figure.dof_count()];
         for (i, h) in holds.iter().enumerate() {
             if let Some(o) = holds[..i]
@@ -690,59 +696,90 @@ fn close_one(
 /// balance the weights' (a rigid-body statics least-squares split; a figure on two feet is
 /// statically indeterminate, and the least-norm split is the smooth choice among the balanced
 /// ones). Each is `(link, point in the link frame, force)`. Moments the contact points cannot
-/// balance (about the line through two feet) are left to the root.
+/// balance (about the line through two feet) are left to the root. See [`SupportSplit`].
 pub fn support_forces(
     holds: &Holds,
     data: &KinematicsData,
     weights: &[(Vec3, Vec3)],
 ) -> Vec<(LinkId, Vec3, Vec3)> {
-    let k = holds.holds.len();
-    if k == 0 {
-        return Vec::new();
-    }
-    let points: Vec<Vec3> = holds
-        .holds
-        .iter()
-        .map(|h| data.world_point(h.link, h.contact_local))
-        .collect();
-    let c = points.iter().fold(Vec3::ZERO, |a, p| a + *p) / k as f64;
+    let split = SupportSplit::new(holds, data);
     let (mut f, mut m) = (Vec3::ZERO, Vec3::ZERO);
     for (p, w) in weights {
         f += *w;
-        m += (*p - c).cross(*w);
+        m += (*p - split.centre).cross(*w);
     }
-    // A x = b: sum F_i = -f, sum (p_i - c) x F_i = -m.
-    let mut a = DMatrix::<f64>::zeros(6, 3 * k);
-    for (i, p) in points.iter().enumerate() {
-        let r = *p - c;
-        for ax in 0..3 {
-            a[(ax, 3 * i + ax)] = 1.0;
-        }
-        // r x F as a matrix acting on F
-        let cross = [[0.0, -r.z, r.y], [r.z, 0.0, -r.x], [-r.y, r.x, 0.0]];
-        for (row, line) in cross.iter().enumerate() {
-            for (col, v) in line.iter().enumerate() {
-                a[(3 + row, 3 * i + col)] = *v;
-            }
-        }
-    }
-    let b = DVector::from_column_slice(&[-f.x, -f.y, -f.z, -m.x, -m.y, -m.z]);
-    let svd = a.svd(true, true);
-    let x = svd
-        .solve(&b, 1e-9)
-        .unwrap_or_else(|_| DVector::zeros(3 * k));
     holds
         .holds
         .iter()
         .enumerate()
-        .map(|(i, h)| {
-            (
-                h.link,
-                h.contact_local,
-                Vec3::new(x[3 * i], x[3 * i + 1], x[3 * i + 2]),
-            )
-        })
+        .map(|(i, h)| (h.link, h.contact_local, split.force(i, f, m)))
         .collect()
+}
+
+/// The least-norm split of a load over the holds' contact points (see [`support_forces`]),
+/// allocation-free. With `r_i` the contact points from their centroid `c`, the forces `F_i`
+/// with `sum F_i = -f` and `sum r_i x F_i = -m` (`f`, `m`: the load's force and moment about
+/// `c`) of least norm are `F_i = -f / k + y x r_i`, `y = -B^+ m`, `B = sum (|r_i|^2 I - r_i
+/// r_i^T)` (the normal equations of the split are block diagonal about the centroid; `B^+` is
+/// the pseudo-inverse, by its eigenvalues, so a moment about the line through two feet is left
+/// unbalanced rather than blown up).
+pub struct SupportSplit {
+    /// The contact points' centroid (world).
+    pub centre: Vec3,
+    points: [Vec3; MAX_HOLDS],
+    k: usize,
+    b_pinv: Matrix3<f64>,
+}
+
+/// Most holds [`SupportSplit`] takes (four limbs).
+pub const MAX_HOLDS: usize = 4;
+
+impl SupportSplit {
+    /// The split for the holds' contact points where they are in `data`.
+    pub fn new(holds: &Holds, data: &KinematicsData) -> SupportSplit {
+        let k = holds.holds.len().min(MAX_HOLDS);
+        let mut points = [Vec3::ZERO; MAX_HOLDS];
+        for (p, h) in points.iter_mut().zip(&holds.holds) {
+            *p = data.world_point(h.link, h.contact_local);
+        }
+        let centre = if k > 0 {
+            points[..k].iter().fold(Vec3::ZERO, |a, p| a + *p) / k as f64
+        } else {
+            Vec3::ZERO
+        };
+        let mut b = Matrix3::<f64>::zeros();
+        for p in &points[..k] {
+            let r = *p - centre;
+            let rv = Vector3::new(r.x, r.y, r.z);
+            b += Matrix3::identity() * r.length_squared() - rv * rv.transpose();
+        }
+        let eig = b.symmetric_eigen();
+        let top = eig.eigenvalues.amax();
+        let mut inv = Matrix3::<f64>::zeros();
+        for i in 0..3 {
+            let l = eig.eigenvalues[i];
+            if l > 1e-9 * top.max(1e-12) {
+                let v = eig.eigenvectors.column(i);
+                inv += v * v.transpose() / l;
+            }
+        }
+        SupportSplit {
+            centre,
+            points,
+            k,
+            b_pinv: inv,
+        }
+    }
+
+    /// The force on contact `i` of a load of force `f` and moment `m` about [`Self::centre`].
+    pub fn force(&self, i: usize, f: Vec3, m: Vec3) -> Vec3 {
+        if i >= self.k {
+            return Vec3::ZERO;
+        }
+        let y = -(self.b_pinv * Vector3::new(m.x, m.y, m.z));
+        let y = Vec3::new(y.x, y.y, y.z);
+        -f / self.k as f64 + y.cross(self.points[i] - self.centre)
+    }
 }
 
 #[cfg(test)]

@@ -176,11 +176,6 @@ pub fn limit_push(dof: &crate::model::Dof, q: f64, neutral: f64) -> f64 {
 
 /// Weight of the share of a joint's range in use in [`discomfort`], against its limit term.
 const RANGE_SHARE_WEIGHT: f64 = 0.5;
-/// The weight of a free root's DOFs (the pelvis lowering, shifting, tilting over the feet) in
-/// [`discomfort`]: a person stands up straight unless the reach needs the legs (then the knees
-/// bend), which the static effort of a slight bend, small against the legs' strength, does not
-/// say by itself.
-const ROOT_DISCOMFORT_WEIGHT: f64 = 8.0;
 
 /// One DOF's discomfort at `x` with neutral `r` (both rad), and its derivative: the square of
 /// how far into the last [`COMFORT_MARGIN_RAD`] of its range it is (as a share of the margin),
@@ -214,22 +209,9 @@ pub fn discomfort(figure: &Figure, q: &[f64], q_rest: &[f64]) -> f64 {
     figure
         .dofs()
         .iter()
-        .enumerate()
         .zip(q.iter().zip(q_rest))
-        .map(|((i, dof), (x, r))| {
-            root_weight(figure, DofId::from_index(i)) * dof_discomfort(dof, *x, *r).0
-        })
+        .map(|(dof, (x, r))| dof_discomfort(dof, *x, *r).0)
         .sum()
-}
-
-/// How much more a free root's DOF costs than a joint at the same share of its range
-/// ([`ROOT_DISCOMFORT_WEIGHT`]; 1 for every other DOF).
-fn root_weight(figure: &Figure, d: DofId) -> f64 {
-    if figure.is_root_dof(d) {
-        ROOT_DISCOMFORT_WEIGHT
-    } else {
-        1.0
-    }
 }
 
 /// The targets' Jacobian over the active DOFs at the kinematics in `data` (orientation rows
@@ -405,7 +387,7 @@ fn settle(pb: &Problem, q: &mut [f64], data: &mut KinematicsData) -> (f64, f64) 
             n,
             active.iter().zip(&slope).map(|(d, s)| {
                 let i = d.index();
-                -root_weight(figure, *d) * dof_discomfort(figure.dof(*d), q[i], pb.q_rest[i]).1 - s
+                -dof_discomfort(figure.dof(*d), q[i], pb.q_rest[i]).1 - s
             }),
         );
         let lambda = 0.1 * pb.opts.damping;

@@ -259,7 +259,32 @@ fn plan_grouping(
 ) -> Result<Grouping, ProblemError> {
     let changes =
         |d: DofId| !holds.is_held(d) && (goal.q[d.index()] - start.q[d.index()]).abs() > 1e-9;
-    let grouping = Grouping::build(figure, specs, order, &changes)?;
+    // The pelvis's own DOFs (a free root) are planned only when they change: a standing figure
+    // whose pelvis stays where it is plans as one that does not stand (DESIGN 5: what does not
+    // change is not planned; the held legs still follow every posture).
+    let specs: Vec<BranchSpec> = specs
+        .iter()
+        .map(|b| BranchSpec {
+            name: b.name.clone(),
+            groups: b
+                .groups
+                .iter()
+                .map(|g| {
+                    g.iter()
+                        .filter(|n| {
+                            figure
+                                .dof_by_name(n)
+                                .is_none_or(|d| !figure.is_root_dof(d) || changes(d))
+                        })
+                        .cloned()
+                        .collect::<Vec<String>>()
+                })
+                .filter(|g| !g.is_empty())
+                .collect(),
+        })
+        .filter(|b| !b.groups.is_empty())
+        .collect();
+    let grouping = Grouping::build(figure, &specs, order, &changes)?;
     let unplanned = (0..figure.dof_count()).map(DofId::from_index).find(|d| {
         changes(*d)
             && !grouping

@@ -90,14 +90,41 @@ pub fn required_torque_held(
     holds: &crate::holds::Holds,
     tau: &mut [f64],
 ) {
+    required_torque(figure, data, loads, tau);
     if holds.is_empty() {
-        return required_torque(figure, data, loads, tau);
+        return;
     }
-    let all = with_supports(figure, data, loads, holds);
-    required_torque(figure, data, &all, tau);
+    let split = crate::holds::SupportSplit::new(holds, data);
+    let (mut f, mut m) = (Vec3::ZERO, Vec3::ZERO);
+    let mut weigh = |p: Vec3, w: Vec3| {
+        f += w;
+        m += (p - split.centre).cross(w);
+    };
+    for (i, l) in figure.links().iter().enumerate() {
+        if l.mass_kg > 0.0 {
+            let link = LinkId::from_index(i);
+            weigh(
+                data.world_point(link, l.com_m),
+                Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2),
+            );
+        }
+    }
+    for load in loads {
+        weigh(data.world_point(load.link, load.point_m), load.force_n);
+    }
+    let root_dofs = figure.root_dofs().len();
+    for (i, h) in holds.holds.iter().enumerate() {
+        let force = split.force(i, f, m);
+        let p = data.world_point(h.link, h.contact_local);
+        for &d in &figure.chain_dofs(h.link)[root_dofs..] {
+            let o = data.dof_origin[d.index()];
+            tau[d.index()] -= data.dof_axis[d.index()].cross(p - o).dot(force);
+        }
+    }
 }
 
-/// `loads` and the holds' support forces that balance them and the figure's weight in `data`.
+/// `loads` and the holds' support forces that balance them and the figure's weight in `data`
+/// (see [`required_torque_held`], which adds the same without allocating).
 pub fn with_supports(
     figure: &Figure,
     data: &KinematicsData,

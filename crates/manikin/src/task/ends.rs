@@ -10,7 +10,7 @@ use crate::collision::{CollisionWorld, Held};
 use crate::cspace::Config;
 use crate::geometry::{quat_from_rpy, Transform, Vec3};
 use crate::holds::{Hold, Holds};
-use crate::ids::{LinkId, ObjectId};
+use crate::ids::{DofId, LinkId, ObjectId};
 use crate::kinematics::ik::{self, IkOptions, IkResult, IkTarget};
 use crate::kinematics::{forward_kinematics, KinematicsData};
 use crate::model::Figure;
@@ -257,13 +257,6 @@ fn solve_targets(
     config: &mut Config,
     how: Solving,
 ) -> Result<EndIk, TaskError> {
-    let Solving {
-        seed,
-        clearance,
-        strength,
-        loads,
-        ..
-    } = how;
     let mut targets = Vec::new();
     for (i, t) in end.targets.iter().enumerate() {
         let key = format!("{key}.targets[{i}]");
@@ -290,14 +283,70 @@ fn solve_targets(
             orientation,
         });
     }
+    // Standing up straight first: the pelvis where it stands and the held limbs as they are
+    // (keeping their holds), the end's own targets solved as for a figure that does not stand;
+    // only where no collision-free posture is found so does the pelvis lower, shift and tilt,
+    // the held limbs following (the knees bend). A person bends the legs for a low reach, not
+    // for one at the chest.
+    let pelvis_free = figure.root_dofs().iter().any(|d| {
+        let d = figure.dof(*d);
+        d.upper_rad > d.lower_rad
+    });
+    if pelvis_free && !targets.is_empty() && kept(figure, how.holds, config) {
+        let links: Vec<LinkId> = targets.iter().map(|t| t.link).collect();
+        let upright: Vec<DofId> = crate::kinematics::dofs_moving(figure, &links)
+            .into_iter()
+            .filter(|d| !figure.is_root_dof(*d) && !how.holds.is_held(*d))
+            .collect();
+        let mut c = config.clone();
+        let result = solve_posture(
+            figure,
+            world,
+            &mut c,
+            &targets,
+            end.comfort,
+            how,
+            Some(upright),
+        );
+        if result.accepted && kept(figure, how.holds, &c) {
+            *config = c;
+            return Ok(EndIk { targets, result });
+        }
+    }
     targets.extend(hold_targets(how.holds));
+    let result = solve_posture(figure, world, config, &targets, end.comfort, how, None);
+    Ok(EndIk { targets, result })
+}
+
+/// The inverse kinematics of an end (see [`solve_targets`]) moving the DOFs `active` (`None`:
+/// every DOF that moves a target's link): the most comfortable collision-free posture of the
+/// restarts (with `comfort`), more rounds of restarts where none is free, ranked by how blocked
+/// the straight line from where the end is reached from is, or a refused one pushed clear.
+/// `config` takes the posture found (or the best attempt).
+fn solve_posture(
+    figure: &Figure,
+    world: &CollisionWorld,
+    config: &mut Config,
+    targets: &[IkTarget],
+    comfort: bool,
+    how: Solving,
+    active: Option<Vec<DofId>>,
+) -> IkResult {
+    let Solving {
+        seed,
+        clearance,
+        strength,
+        loads,
+        ..
+    } = how;
     let root_t: Transform = config.root.transform();
     let mut scratch = KinematicsData::new(figure);
     // With `comfort` (the default), the most comfortable of the collision-free postures that
     // reach the targets; without, the first found.
     let opts = IkOptions {
         seed,
-        comfort: end.comfort,
+        comfort,
+        active,
         ..Default::default()
     };
     let effort = |data: &KinematicsData, q: &[f64]| {
@@ -309,7 +358,7 @@ fn solve_targets(
             figure,
             &root_t,
             &config.q,
-            &targets,
+            targets,
             opts,
             &mut |q| {
                 forward_kinematics(figure, &root_t, q, &mut scratch);
@@ -373,7 +422,7 @@ fn solve_targets(
         let tolerance = (opts.tolerance_m, opts.tolerance_rad);
         let cleared = result.refused.iter().take(MAX_CLEARED).find_map(|q| {
             crate::collision::clear::clear_posture(
-                world, figure, &root_t, q, &targets, clearance, tolerance,
+                world, figure, &root_t, q, targets, clearance, tolerance,
             )
         });
         if let Some(q) = cleared {
@@ -382,7 +431,7 @@ fn solve_targets(
         }
     }
     config.q = result.q.clone();
-    Ok(EndIk { targets, result })
+    result
 }
 
 /// The `[[holds]]`: `(object, holding link)`, each object a holdable one, held once.

@@ -350,6 +350,18 @@ fn branches_of(spec: &TaskFile, figure: &Figure) -> Vec<BranchSpec> {
             other.groups.retain(|g| !g.is_empty());
         }
     }
+    // DOFs fixed by their limits (a free root that nothing holds up) are not planned.
+    let fixed = |name: &String| {
+        figure
+            .dof_by_name(name)
+            .is_some_and(|d| figure.dof(d).upper_rad <= figure.dof(d).lower_rad)
+    };
+    for b in branches.iter_mut() {
+        for g in b.groups.iter_mut() {
+            g.retain(|d| !fixed(d));
+        }
+        b.groups.retain(|g| !g.is_empty());
+    }
     branches.retain(|b| !b.groups.is_empty());
     branches
 }
