@@ -129,15 +129,21 @@ def _print_check(console: Console, report: CheckReport) -> None:
             )
 
 
+def _ends_code(report: CheckReport) -> int:
+    """The exit code of a task's start and goal: OK, a hold not kept, or an invalid start or goal."""
+    for which, valid, code in (
+        ("start", report.start_valid, exitcodes.START_INVALID),
+        ("goal", report.goal_valid, exitcodes.GOAL_INVALID),
+    ):
+        if not valid:
+            return exitcodes.HOLD_NOT_KEPT if report.data[which]["holds_not_kept"] else code
+    return exitcodes.OK
+
+
 def _check_one(path: str, args: argparse.Namespace, console: Console) -> tuple[int, dict[str, Any]]:
     task = Task.load(path, _overrides(args.set))
     report = task.check()
-    if not report.start_valid:
-        code = exitcodes.START_INVALID
-    elif not report.goal_valid:
-        code = exitcodes.GOAL_INVALID
-    else:
-        code = exitcodes.OK
+    code = _ends_code(report)
     if not args.json:
         _print_check(console, report)
     return code, report.data
@@ -277,8 +283,15 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         if not args.quiet:
             _print_check(console, report)
         which = "start" if not report.start_valid else "goal"
-        _print_error(f"the task's {which} is not valid (see above); nothing was planned")
-        return exitcodes.START_INVALID if not report.start_valid else exitcodes.GOAL_INVALID
+        held = report.data[which]["holds_not_kept"]
+        if held:
+            _print_error(
+                f"the hold of {_t(', '.join(held))} cannot be kept at the {which}; nothing was "
+                "planned: move the hold within the limb's reach, or free the limb"
+            )
+        else:
+            _print_error(f"the task's {which} is not valid (see above); nothing was planned")
+        return _ends_code(report)
     if not args.output.strip():
         raise _UsageError("-o is empty; name the directory to write the result into")
     try:

@@ -102,7 +102,11 @@ def _straight(task: manikin.Task, s: float) -> tuple[np.ndarray, tuple[float, fl
     return q, (float(root[0]), float(root[1]), float(root[2]))
 
 
-@pytest.mark.parametrize("name", EXAMPLE_NAMES)
+# The report's scenes; low-reach shows the holds (its straight path is free: the stoop is the point).
+REPORT_SCENES = [n for n in EXAMPLE_NAMES if n != "low-reach"]
+
+
+@pytest.mark.parametrize("name", REPORT_SCENES)
 def test_straight_interpolation_collides(name: str) -> None:
     task = _load(name)
     w = World(task)

@@ -131,12 +131,13 @@ def test_a_hand_held_at_a_place_plans_with_the_hand_on_it(tmp_path: Path) -> Non
 def test_a_hold_out_of_reach_is_its_own_status_and_exit_code(tmp_path: Path) -> None:
     task = tmp_path / "far.toml"
     task.write_text(HANGING.format(x=1.6))
-    r = run_cli("plan", str(task), "-o", str(tmp_path / "far"), "--quiet")
-    assert r.code == exitcodes.HOLD_NOT_KEPT, r.out + r.err
-    said = r.out + r.err
-    assert "hand_r" in said and "cannot be kept" in said and "start" in said, said
-    m = json.loads((tmp_path / "far" / "motion.json").read_text())
-    assert m["status"] == "hold_not_kept" and m["hold"] == "hand_r" and m["at"] == "start"
+    for verb in ("check", "plan"):
+        args = ["-o", str(tmp_path / "far"), "--quiet"] if verb == "plan" else []
+        r = run_cli(verb, str(task), *args)
+        assert r.code == exitcodes.HOLD_NOT_KEPT, (verb, r.out + r.err)
+        said = r.out + r.err
+        assert "hand_r" in said and "cannot be kept" in said and "start" in said, said
+    assert not (tmp_path / "far").exists()
 
 
 @pytest.mark.parametrize(

@@ -158,6 +158,8 @@ pub struct EndReport {
     pub below_margin: bool,
     /// The goal's inverse kinematics, if it has targets.
     pub ik: Option<IkReport>,
+    /// The held hands and feet not on their holds here (their links' names).
+    pub holds_not_kept: Vec<String>,
     /// Each problem, as a sentence.
     pub problems: Vec<String>,
 }
@@ -286,6 +288,25 @@ fn end_report(
         })
         .collect();
     let (min_clearance_m, nearest) = clearance(task, world, &data);
+    let limb_holds = &task.problem.limb_holds;
+    let holds_not_kept: Vec<String> = limb_holds
+        .holds
+        .iter()
+        .zip(limb_holds.residuals(&data))
+        .filter(|(_, (dp, dr))| {
+            *dp > crate::holds::HOLD_TOLERANCE_M || *dr > crate::holds::HOLD_TOLERANCE_RAD
+        })
+        .map(|(h, (dp, dr))| {
+            let name = fig.link(h.link).name.clone();
+            problems.push(format!(
+                "{what}: the hold of `{name}` cannot be kept: its held point is {:.1} mm (and \
+                 {:.1} deg) from its place",
+                dp * 1000.0,
+                dr.to_degrees()
+            ));
+            name
+        })
+        .collect();
     let ik = ik.map(|g| {
         let r = &g.result;
         if !r.converged {
@@ -335,6 +356,7 @@ fn end_report(
         min_clearance_m,
         nearest,
         ik,
+        holds_not_kept,
         problems,
     }
 }

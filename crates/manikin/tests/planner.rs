@@ -534,3 +534,35 @@ fn a_cancelled_plan_stops_with_its_own_status() {
     let evaluated: u64 = r.stats.groups.iter().map(|g| g.cells_evaluated).sum();
     assert!(evaluated <= 1024, "{evaluated} cells after the cancel");
 }
+
+/// A hand held at a place out of its reach: the planner says which hold breaks, and where,
+/// instead of planning (a standing figure's feet held too: the pelvis cannot bring the hand
+/// there).
+#[test]
+fn a_hold_out_of_reach_is_its_own_status() {
+    let text = r#"
+[scene.floor]
+height_m = 0.0
+
+[[holds]]
+link = "hand_r"
+place_m = [1.6, -0.3, 1.0]
+
+[goal]
+angles_deg = { shoulder_l_flexion = 30.0 }
+"#;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let task = Task::from_text(text, &dir, "far.toml", "far", &[]).expect("task");
+    let r = plan(&task.problem, &task.settings);
+    match &r.status {
+        PlanStatus::HoldNotKept { hold, at, message } => {
+            assert_eq!((hold.as_str(), at.as_str()), ("hand_r", "start"));
+            assert!(
+                message.contains("cannot be kept") && message.contains("mm"),
+                "{message}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(r.motion.is_none());
+}

@@ -148,7 +148,9 @@ impl CollisionWorld {
 /// `margin`, keeping the targets: each step solves the targets' residual first and, in the
 /// null space of their Jacobian, the deepest contacts' push-outs; the DOFs that move the
 /// targets' links and the touching links take part, within their limits. Returns the cleared
-/// posture, or `None` when it stays in contact or loses its targets (`tolerance`: m, rad).
+/// posture, or `None` when it stays in contact or loses its targets (`tolerance`: m, rad). With
+/// `only`, no DOF outside it moves (the pelvis kept where it stands, say).
+#[allow(clippy::too_many_arguments)]
 pub fn clear_posture(
     world: &CollisionWorld,
     figure: &Figure,
@@ -157,6 +159,7 @@ pub fn clear_posture(
     targets: &[IkTarget],
     margin: f64,
     tolerance: (f64, f64),
+    only: Option<&[DofId]>,
 ) -> Option<Vec<f64>> {
     let mut q = q.to_vec();
     let mut data = KinematicsData::new(figure);
@@ -181,7 +184,7 @@ pub fn clear_posture(
         // (a DOF fixed by its limits, a free root nothing holds up, cannot take part)
         dofs.retain(|d| {
             let dof = figure.dof(*d);
-            dof.upper_rad > dof.lower_rad
+            dof.upper_rad > dof.lower_rad && only.is_none_or(|o| o.contains(d))
         });
         pushes.sort_by(|a, b| b.depth.total_cmp(&a.depth));
         pushes.truncate(MOST_CONTACTS);

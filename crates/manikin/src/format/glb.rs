@@ -15,7 +15,10 @@
 //! quarter turn about X taking +Z to +Y; node-local frames (and so meshes and `extras.collision`)
 //! are the link's or object's own frame, unchanged. The floor is a display node `floor` carrying
 //! `extras.floor` (its height and the links that stand on it), not `extras.collision`: feet rest
-//! on it.
+//! on it. A node `holds` (when the figure is held: standing's two feet, a hand on a place) has a
+//! node `hold:LINK` per hold, at the held point and turned as the held link is held, with
+//! `extras.hold` (`link`, `orientation`: whether its turn is held, `point_m`: the held point in
+//! the link's frame); no mesh (the player draws a marker).
 //!
 //! Accessors are 32-bit floats (the glTF rule); `extras.collision` keeps full precision.
 

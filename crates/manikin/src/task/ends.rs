@@ -422,7 +422,14 @@ fn solve_posture(
         let tolerance = (opts.tolerance_m, opts.tolerance_rad);
         let cleared = result.refused.iter().take(MAX_CLEARED).find_map(|q| {
             crate::collision::clear::clear_posture(
-                world, figure, &root_t, q, targets, clearance, tolerance,
+                world,
+                figure,
+                &root_t,
+                q,
+                targets,
+                clearance,
+                tolerance,
+                opts.active.as_deref(),
             )
         });
         if let Some(q) = cleared {
