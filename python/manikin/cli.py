@@ -136,7 +136,11 @@ def _ends_code(report: CheckReport) -> int:
         ("goal", report.goal_valid, exitcodes.GOAL_INVALID),
     ):
         if not valid:
-            return exitcodes.HOLD_NOT_KEPT if report.data[which]["holds_not_kept"] else code
+            end = report.data[which]
+            held = {h[0] for h in report.data["held_in_world"]}
+            # a hold is what fails when the end's only targets are its holds
+            own = [link for link in (end["ik"] or {}).get("links", []) if link not in held]
+            return exitcodes.HOLD_NOT_KEPT if end["holds_not_kept"] and not own else code
     return exitcodes.OK
 
 
@@ -284,7 +288,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
             _print_check(console, report)
         which = "start" if not report.start_valid else "goal"
         held = report.data[which]["holds_not_kept"]
-        if held:
+        if held and _ends_code(report) == exitcodes.HOLD_NOT_KEPT:
             _print_error(
                 f"the hold of {_t(', '.join(held))} cannot be kept at the {which}; nothing was "
                 "planned: move the hold within the limb's reach, or free the limb"
