@@ -69,6 +69,7 @@ pub(super) fn ends_of(
         loads: &none,
         from: None,
         holds: &limb_holds,
+        clear_only: None,
     };
     let held_names = held_names(ctx, spec, figure, scene)?;
     let start_ik = if spec.start.targets.is_empty() && kept(figure, &limb_holds, &start) {
@@ -225,6 +226,8 @@ struct Solving<'a> {
     from: Option<&'a Config>,
     /// The limbs held in the world: their supports carry the figure.
     holds: &'a Holds,
+    /// The DOFs a posture pushed clear of contacts may move (`None`: any that helps).
+    clear_only: Option<&'a [DofId]>,
 }
 
 /// Points of the straight line from the start to a goal posture checked when goals are ranked
@@ -299,13 +302,25 @@ fn solve_targets(
             .filter(|d| !figure.is_root_dof(*d) && !how.holds.is_held(*d))
             .collect();
         let mut c = config.clone();
+        // (the legs and pelvis still, the effort is measured as for a figure that does not
+        // stand: the support forces then only redistribute what the still legs carry)
+        let rigid = Holds::none(figure);
+        let movable: Vec<DofId> = (0..figure.dof_count())
+            .map(DofId::from_index)
+            .filter(|d| !figure.is_root_dof(*d) && !how.holds.is_held(*d))
+            .collect();
+        let upright_how = Solving {
+            holds: &rigid,
+            clear_only: Some(&movable),
+            ..how
+        };
         let result = solve_posture(
             figure,
             world,
             &mut c,
             &targets,
             end.comfort,
-            how,
+            upright_how,
             Some(upright),
         );
         if result.accepted && kept(figure, how.holds, &c) {
@@ -429,7 +444,7 @@ fn solve_posture(
                 targets,
                 clearance,
                 tolerance,
-                opts.active.as_deref(),
+                how.clear_only,
             )
         });
         if let Some(q) = cleared {

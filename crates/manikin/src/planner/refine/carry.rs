@@ -184,7 +184,12 @@ pub(super) fn route(
     let body = Vec3::new(start.root.x_m, start.root.y_m, 0.0);
     let h = start.root.heading_rad;
     let back = Vec3::new(-h.cos(), -h.sin(), 0.0);
-    let dofs = dofs_moving(fig, &hands);
+    // The arms and trunk follow the route; the pelvis (a free root) and held limbs stay as
+    // they are (the route is the upper body's).
+    let dofs: Vec<DofId> = dofs_moving(fig, &hands)
+        .into_iter()
+        .filter(|d| !fig.is_root_dof(*d) && !problem.limb_holds.is_held(*d))
+        .collect();
     // The DOFs every hand's chain shares (the trunk's) move less than the arms' own.
     let shared: Vec<bool> = dofs
         .iter()

@@ -34,7 +34,11 @@ impl<'a> HandPull<'a> {
             .into_iter()
             .map(LinkId::from_index)
             .collect();
-        let dofs = crate::kinematics::dofs_moving(fig, &hands);
+        // (the upper body's DOFs: the pelvis, a free root, and held limbs stay as they are)
+        let dofs = crate::kinematics::dofs_moving(fig, &hands)
+            .into_iter()
+            .filter(|d| !fig.is_root_dof(*d) && !problem.limb_holds.is_held(*d))
+            .collect();
         HandPull {
             problem,
             hands,
