@@ -489,10 +489,7 @@ fn figure_summary(problem: &Problem) -> FigureSummary {
         links: fig.links().len(),
         dofs: fig.dof_count(),
         root_dofs: fig.root_dofs().len(),
-        root_free: fig.root_dofs().iter().any(|d| {
-            let d = fig.dof(*d);
-            d.upper_rad > d.lower_rad
-        }),
+        root_free: fig.root_dofs().iter().any(|d| !fig.dof(*d).is_fixed()),
         stature_m: body.stature_m,
         mass_kg: fig.mass_kg(),
         sex: match body.sex {

@@ -182,10 +182,7 @@ pub fn clear_posture(
         }
         dofs.sort();
         // (a DOF fixed by its limits, a free root nothing holds up, cannot take part)
-        dofs.retain(|d| {
-            let dof = figure.dof(*d);
-            dof.upper_rad > dof.lower_rad && only.is_none_or(|o| o.contains(d))
-        });
+        dofs.retain(|d| !figure.dof(*d).is_fixed() && only.is_none_or(|o| o.contains(d)));
         pushes.sort_by(|a, b| b.depth.total_cmp(&a.depth));
         pushes.truncate(MOST_CONTACTS);
         let n = dofs.len();

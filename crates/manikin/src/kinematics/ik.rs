@@ -461,10 +461,7 @@ pub fn solve_with_effort(
         .clone()
         .unwrap_or_else(|| super::dofs_moving(figure, &links))
         .into_iter()
-        .filter(|d| {
-            let dof = figure.dof(*d);
-            dof.upper_rad > dof.lower_rad
-        })
+        .filter(|d| !figure.dof(*d).is_fixed())
         .collect();
     let mut data = KinematicsData::new(figure);
     let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);

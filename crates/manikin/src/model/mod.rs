@@ -106,6 +106,11 @@ pub struct Dof {
 }
 
 impl Dof {
+    /// Whether its limits leave it no range (a free root that nothing holds up).
+    pub fn is_fixed(&self) -> bool {
+        self.upper_rad <= self.lower_rad
+    }
+
     /// The joint-frame motion of this DOF at value `q`.
     pub fn motion(&self, q: f64) -> Transform {
         match self.kind {

@@ -109,9 +109,9 @@ impl StageStrength<'_> {
         }
     }
 
-    /// The first checked DOF over its capacity at the posture in `ws` (its torques are
-    /// computed into `ws.tau`): `(dof, required, capacity)`.
-    pub fn over_capacity(&self, figure: &Figure, ws: &mut Workspace) -> Option<(DofId, f64, f64)> {
+    /// The required torques of the posture in `ws`, into `ws.tau` (the holds' supports bearing
+    /// the figure).
+    fn torques(&self, figure: &Figure, ws: &mut Workspace) {
         crate::strength::required_torque_held(
             figure,
             &ws.data,
@@ -119,6 +119,12 @@ impl StageStrength<'_> {
             self.holds,
             &mut ws.tau,
         );
+    }
+
+    /// The first checked DOF over its capacity at the posture in `ws` (its torques are
+    /// computed into `ws.tau`): `(dof, required, capacity)`.
+    pub fn over_capacity(&self, figure: &Figure, ws: &mut Workspace) -> Option<(DofId, f64, f64)> {
+        self.torques(figure, ws);
         self.model.first_over(&self.dofs, &ws.cfg.q, &ws.tau)
     }
 
@@ -138,13 +144,7 @@ impl StageStrength<'_> {
         if s.comfort_weight == 0.0 && s.fatigue_weight == 0.0 && s.work_weight == 0.0 {
             return 0.0;
         }
-        crate::strength::required_torque_held(
-            figure,
-            &ws.data,
-            self.loads,
-            self.holds,
-            &mut ws.tau,
-        );
+        self.torques(figure, ws);
         let (q, tau) = (&ws.cfg.q, &ws.tau);
         let (mut sum, mut n) = (0.0, 0);
         for d in &self.dofs {

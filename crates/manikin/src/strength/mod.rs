@@ -55,28 +55,67 @@ pub fn held_loads(holds: &[Held], scene: &Scene) -> Vec<Load> {
 /// at every DOF, with `loads` acting (0 at a free root's DOFs).
 pub fn required_torque(figure: &Figure, data: &KinematicsData, loads: &[Load], tau: &mut [f64]) {
     tau.iter_mut().for_each(|t| *t = 0.0);
-    let mut add = |link: LinkId, point_world: Vec3, force: Vec3| {
-        // A free root's DOFs are the floating base: no muscle drives them (what holds the
-        // figure up is a support's force on a held limb, among the `loads`).
-        let root_dofs = figure.root_dofs().len();
-        for &d in &figure.chain_dofs(link)[root_dofs..] {
-            let o = data.dof_origin[d.index()];
-            // the generalized force of `force` on DOF d is (a x (p - o)) . F; the joints must
-            // supply its opposite
-            tau[d.index()] -= data.dof_axis[d.index()].cross(point_world - o).dot(force);
-        }
-    };
+    for_each_force(figure, data, loads, |link, p, force| {
+        add_force(figure, data, link, p, force, tau)
+    });
+}
+
+/// Calls `f(link, world point, force)` for every link's weight (at its centre of mass) and every
+/// load.
+fn for_each_force(
+    figure: &Figure,
+    data: &KinematicsData,
+    loads: &[Load],
+    mut f: impl FnMut(LinkId, Vec3, Vec3),
+) {
     for (i, l) in figure.links().iter().enumerate() {
         if l.mass_kg > 0.0 {
             let link = LinkId::from_index(i);
             let c = data.world_point(link, l.com_m);
-            add(link, c, Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2));
+            f(link, c, Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2));
         }
     }
     for load in loads {
-        let p = data.world_point(load.link, load.point_m);
-        add(load.link, p, load.force_n);
+        f(
+            load.link,
+            data.world_point(load.link, load.point_m),
+            load.force_n,
+        );
     }
+}
+
+/// Adds to `tau` what the joints must supply against `force` at `point_world` on `link`: minus
+/// its generalized force `(a x (p - o)) . F` on every DOF that moves the link. A free root's
+/// DOFs are the floating base: no muscle drives them (what holds the figure up is a support's
+/// force on a held limb).
+fn add_force(
+    figure: &Figure,
+    data: &KinematicsData,
+    link: LinkId,
+    point_world: Vec3,
+    force: Vec3,
+    tau: &mut [f64],
+) {
+    let root_dofs = figure.root_dofs().len();
+    for &d in &figure.chain_dofs(link)[root_dofs..] {
+        let o = data.dof_origin[d.index()];
+        tau[d.index()] -= data.dof_axis[d.index()].cross(point_world - o).dot(force);
+    }
+}
+
+/// The force and moment about `centre` of every link's weight and every load.
+fn wrench_about(
+    figure: &Figure,
+    data: &KinematicsData,
+    loads: &[Load],
+    centre: Vec3,
+) -> (Vec3, Vec3) {
+    let (mut f, mut m) = (Vec3::ZERO, Vec3::ZERO);
+    for_each_force(figure, data, loads, |_, p, w| {
+        f += w;
+        m += (p - centre).cross(w);
+    });
+    (f, m)
 }
 
 /// [`required_torque`] of a figure held by `holds` (feet on the floor, hands on holds): the
@@ -95,31 +134,10 @@ pub fn required_torque_held(
         return;
     }
     let split = crate::holds::SupportSplit::new(holds, data);
-    let (mut f, mut m) = (Vec3::ZERO, Vec3::ZERO);
-    let mut weigh = |p: Vec3, w: Vec3| {
-        f += w;
-        m += (p - split.centre).cross(w);
-    };
-    for (i, l) in figure.links().iter().enumerate() {
-        if l.mass_kg > 0.0 {
-            let link = LinkId::from_index(i);
-            weigh(
-                data.world_point(link, l.com_m),
-                Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2),
-            );
-        }
-    }
-    for load in loads {
-        weigh(data.world_point(load.link, load.point_m), load.force_n);
-    }
-    let root_dofs = figure.root_dofs().len();
+    let (f, m) = wrench_about(figure, data, loads, split.centre);
     for (i, h) in holds.holds.iter().enumerate() {
-        let force = split.force(i, f, m);
         let p = data.world_point(h.link, h.contact_local);
-        for &d in &figure.chain_dofs(h.link)[root_dofs..] {
-            let o = data.dof_origin[d.index()];
-            tau[d.index()] -= data.dof_axis[d.index()].cross(p - o).dot(force);
-        }
+        add_force(figure, data, h.link, p, split.force(i, f, m), tau);
     }
 }
 
@@ -131,33 +149,17 @@ pub fn with_supports(
     loads: &[Load],
     holds: &crate::holds::Holds,
 ) -> Vec<Load> {
-    let mut weights: Vec<(Vec3, Vec3)> = figure
-        .links()
-        .iter()
-        .enumerate()
-        .filter(|(_, l)| l.mass_kg > 0.0)
-        .map(|(i, l)| {
-            (
-                data.world_point(LinkId::from_index(i), l.com_m),
-                Vec3::new(0.0, 0.0, -l.mass_kg * GRAVITY_M_S2),
-            )
-        })
-        .collect();
-    weights.extend(
-        loads
-            .iter()
-            .map(|l| (data.world_point(l.link, l.point_m), l.force_n)),
-    );
     let mut all = loads.to_vec();
-    all.extend(
-        crate::holds::support_forces(holds, data, &weights)
-            .into_iter()
-            .map(|(link, point_m, force_n)| Load {
-                link,
-                point_m,
-                force_n,
-            }),
-    );
+    if holds.is_empty() {
+        return all;
+    }
+    let split = crate::holds::SupportSplit::new(holds, data);
+    let (f, m) = wrench_about(figure, data, loads, split.centre);
+    all.extend(holds.holds.iter().enumerate().map(|(i, h)| Load {
+        link: h.link,
+        point_m: h.contact_local,
+        force_n: split.force(i, f, m),
+    }));
     all
 }
 

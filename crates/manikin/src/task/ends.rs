@@ -291,10 +291,10 @@ fn solve_targets(
     // only where no collision-free posture is found so does the pelvis lower, shift and tilt,
     // the held limbs following (the knees bend). A person bends the legs for a low reach, not
     // for one at the chest.
-    let pelvis_free = figure.root_dofs().iter().any(|d| {
-        let d = figure.dof(*d);
-        d.upper_rad > d.lower_rad
-    });
+    let pelvis_free = figure
+        .root_dofs()
+        .iter()
+        .any(|d| !figure.dof(*d).is_fixed());
     if pelvis_free && !targets.is_empty() && kept(figure, how.holds, config) {
         let links: Vec<LinkId> = targets.iter().map(|t| t.link).collect();
         let upright: Vec<DofId> = crate::kinematics::dofs_moving(figure, &links)

@@ -354,7 +354,7 @@ fn branches_of(spec: &TaskFile, figure: &Figure) -> Vec<BranchSpec> {
     let fixed = |name: &String| {
         figure
             .dof_by_name(name)
-            .is_some_and(|d| figure.dof(d).upper_rad <= figure.dof(d).lower_rad)
+            .is_some_and(|d| figure.dof(d).is_fixed())
     };
     for b in branches.iter_mut() {
         for g in b.groups.iter_mut() {
