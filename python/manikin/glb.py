@@ -87,7 +87,9 @@ class Glb:
         return np.asarray(self.accessor(anim["samplers"][0]["input"]), dtype=float)
 
     def tracks(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-        """Per animated node: translations (n, 3) and rotations xyzw (n, 4) at the frame times."""
+        """Per moving node (a link, a held object): translations (n, 3) and rotations xyzw (n, 4)
+        at the frame times. (A sequence's hold markers are animated by scale alone, shown while
+        they hold: :meth:`hold_times` gives when.)"""
         anim = self.gltf["animations"][0]
         out: dict[int, dict[str, np.ndarray]] = {}
         for ch in anim["channels"]:
@@ -95,7 +97,21 @@ class Glb:
             out.setdefault(ch["target"]["node"], {})[ch["target"]["path"]] = np.asarray(
                 self.accessor(s["output"]), dtype=float
             )
-        return {k: (v["translation"], v["rotation"]) for k, v in out.items()}
+        return {
+            k: (v["translation"], v["rotation"])
+            for k, v in out.items()
+            if "translation" in v and "rotation" in v
+        }
+
+    def hold_times(self) -> dict[str, tuple[float, float]]:
+        """Per hold marker node (``hold:LINK`` or ``hold:LINK:N``): the times it holds from and to
+        (s), from its ``extras.hold``."""
+        out = {}
+        for n in self.gltf["nodes"]:
+            h = n.get("extras", {}).get("hold")
+            if h is not None and "times_s" in h:
+                out[n["name"]] = (float(h["times_s"][0]), float(h["times_s"][1]))
+        return out
 
     def static_pose(self, node: int) -> np.ndarray:
         n = self.gltf["nodes"][node]

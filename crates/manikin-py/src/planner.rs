@@ -269,7 +269,23 @@ pub fn plan(
 ) -> PyResult<PlanResult> {
     let problem = Arc::new(task.inner.problem.clone());
     let settings = Arc::new(task.inner.settings.clone());
-    run(py, problem, settings, threads, progress)
+    if task.inner.moves.is_empty() {
+        return run(py, problem, settings, threads, progress);
+    }
+    // A sequence of moves: each planned in turn ([`manikin::planner::moves`]); the result's
+    // problem is the first move's (the figure and scene are every move's).
+    let moves: Vec<manikin::planner::moves::Move> =
+        task.inner.moves.iter().map(|m| m.planned.clone()).collect();
+    let prog = progress.map(|p| p.inner.clone()).unwrap_or_default();
+    let pool = shared_pool(threads)?;
+    let s = settings.clone();
+    let inner =
+        py.detach(move || pool.install(|| manikin::planner::moves::plan_moves(&moves, &s, &prog)));
+    Ok(PlanResult {
+        problem,
+        settings,
+        inner,
+    })
 }
 
 /// The worker pool of `threads` threads (0, or more than the machine has cores: one per core),

@@ -47,7 +47,12 @@ fn main() {
         .filter(|(a, b)| (*a - *b).abs() > 1e-6)
         .count();
     println!("straight interpolation: {hits} of 41 samples collide; {moved} DOFs move");
-    let r = plan(&task.problem, &task.settings);
+    let r = if task.moves.is_empty() {
+        plan(&task.problem, &task.settings)
+    } else {
+        let moves: Vec<_> = task.moves.iter().map(|m| m.planned.clone()).collect();
+        manikin::planner::moves::plan_moves(&moves, &task.settings, &Default::default())
+    };
     println!("{:?}", r.status);
     for g in r.stats.planar.iter().chain(&r.stats.groups) {
         println!(

@@ -198,16 +198,31 @@ pub struct CheckReport {
     pub clearance_m: f64,
     /// The start.
     pub start: EndReport,
-    /// The goal.
+    /// The goal (a sequence's: its last move's end).
     pub goal: EndReport,
+    /// A sequence's moves (`[[moves]]`), in order; empty for a task of one move.
+    pub moves: Vec<MoveCheck>,
+}
+
+/// One move of a sequence.
+#[derive(Clone, Debug, Serialize)]
+pub struct MoveCheck {
+    /// Its name.
+    pub name: String,
+    /// The limb it takes to a new hold (`None`: a torso move).
+    pub limb: Option<String>,
+    /// The limbs holding during it.
+    pub holding: Vec<String>,
+    /// Where it ends.
+    pub end: EndReport,
 }
 
 fn clearance(
-    task: &Task,
+    problem: &Problem,
     world: &CollisionWorld,
     data: &KinematicsData,
 ) -> (f64, Option<ContactReport>) {
-    let fig: &Figure = &task.problem.figure;
+    let fig: &Figure = &problem.figure;
     let mut best = (f64::INFINITY, None);
     let n = fig.links().len();
     for i in 0..n {
@@ -219,7 +234,7 @@ fn clearance(
                     d,
                     Some(ContactReport {
                         a: fig.link(l).name.clone(),
-                        b: task.problem.body_name(b),
+                        b: problem.body_name(b),
                         distance_m: d,
                     }),
                 );
@@ -233,8 +248,8 @@ fn clearance(
                 best = (
                     c.distance_m,
                     Some(ContactReport {
-                        a: task.problem.body_name(c.a),
-                        b: task.problem.body_name(c.b),
+                        a: problem.body_name(c.a),
+                        b: problem.body_name(c.b),
                         distance_m: c.distance_m,
                     }),
                 );
@@ -244,14 +259,17 @@ fn clearance(
     best
 }
 
+/// The report on configuration `c` of `problem` (its start or goal, `what`), with the
+/// inverse kinematics that found it, against the task's clearance `margin_m`.
 fn end_report(
-    task: &Task,
-    world: &CollisionWorld,
+    problem: &Problem,
+    margin_m: f64,
     c: &Config,
     ik: Option<&EndIk>,
     what: &str,
 ) -> EndReport {
-    let fig = &task.problem.figure;
+    let world = problem.world();
+    let fig = &problem.figure;
     let mut problems = Vec::new();
     let limit_violations: Vec<LimitViolation> = fig
         .limit_violations(&c.q)
@@ -279,16 +297,16 @@ fn end_report(
         .into_iter()
         .map(|k| {
             let r = ContactReport {
-                a: task.problem.body_name(k.a),
-                b: task.problem.body_name(k.b),
+                a: problem.body_name(k.a),
+                b: problem.body_name(k.b),
                 distance_m: k.distance_m,
             };
             problems.push(format!("{what}: `{}` touches `{}`", r.a, r.b));
             r
         })
         .collect();
-    let (min_clearance_m, nearest) = clearance(task, world, &data);
-    let limb_holds = &task.problem.limb_holds;
+    let (min_clearance_m, nearest) = clearance(problem, world, &data);
+    let limb_holds = &problem.limb_holds;
     let holds_not_kept: Vec<String> = limb_holds
         .holds
         .iter()
@@ -352,7 +370,7 @@ fn end_report(
         root: [c.root.x_m, c.root.y_m, c.root.heading_rad.to_degrees()],
         limit_violations,
         contacts,
-        below_margin: min_clearance_m < task.settings.clearance_m,
+        below_margin: min_clearance_m < margin_m,
         min_clearance_m,
         nearest,
         ik,
@@ -364,7 +382,7 @@ fn end_report(
 /// Checks a task's start and goal.
 pub fn check(task: &Task) -> CheckReport {
     let problem = &task.problem;
-    let (fig, world) = (&problem.figure, problem.world());
+    let fig = &problem.figure;
     let branches = branch_summaries(problem);
     let planned_dofs = branches
         .iter()
@@ -378,13 +396,49 @@ pub fn check(task: &Task) -> CheckReport {
         .zip(&problem.goal.q)
         .filter(|(a, b)| (*a - *b).abs() > 1e-9)
         .count();
-    let start = end_report(task, world, &problem.start, task.start_ik.as_ref(), "start");
-    let goal = end_report(task, world, &problem.goal, task.goal_ik.as_ref(), "goal");
+    let margin = task.settings.clearance_m;
+    let start = end_report(
+        problem,
+        margin,
+        &problem.start,
+        task.start_ik.as_ref(),
+        "start",
+    );
+    let moves: Vec<MoveCheck> = task
+        .moves
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let p = &m.planned.problem;
+            let what = format!("move {} (`{}`)", k + 1, m.planned.name);
+            MoveCheck {
+                name: m.planned.name.clone(),
+                limb: m.planned.limb.clone(),
+                holding: p
+                    .limb_holds
+                    .holds
+                    .iter()
+                    .map(|h| fig.link(h.link).name.clone())
+                    .collect(),
+                end: end_report(p, margin, &p.goal, m.goal_ik.as_ref(), &what),
+            }
+        })
+        .collect();
+    let goal = match (task.moves.last(), moves.last()) {
+        (Some(_), Some(m)) => m.end.clone(),
+        _ => end_report(
+            problem,
+            margin,
+            &problem.goal,
+            task.goal_ik.as_ref(),
+            "goal",
+        ),
+    };
     CheckReport {
         task: task.name.clone(),
         description: task.description.clone(),
         file: task.file.clone(),
-        valid: start.valid && goal.valid,
+        valid: start.valid && goal.valid && moves.iter().all(|m| m.end.valid),
         figure: figure_summary(problem),
         objects: problem
             .scene
@@ -433,6 +487,7 @@ pub fn check(task: &Task) -> CheckReport {
         clearance_m: task.settings.clearance_m,
         start,
         goal,
+        moves,
     }
 }
 

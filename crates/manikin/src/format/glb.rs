@@ -18,7 +18,10 @@
 //! on it. A node `holds` (when the figure is held: standing's two feet, a hand on a place) has a
 //! node `hold:LINK` per hold, at the held point and turned as the held link is held, with
 //! `extras.hold` (`link`, `orientation`: whether its turn is held, `point_m`: the held point in
-//! the link's frame); no mesh (the player draws a marker).
+//! the link's frame, `frames` and `times_s`: the first and last frames it holds and their
+//! times); no mesh (the player draws a marker). In a sequence of moves a limb holds at several
+//! places in turn: `hold:LINK:N` is its N-th, and a step scale channel shows it (scale 1) only
+//! while it holds.
 //!
 //! Accessors are 32-bit floats (the glTF rule); `extras.collision` keeps full precision.
 
@@ -170,30 +173,44 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
         "extras": {"allowed_pairs": scene.allowed, "figure": fig.name()}
     });
 
-    // The holds: a node per held hand or foot at its place (no mesh: the player draws them).
+    // The holds: a node per held hand or foot at its place (no mesh: the player draws them);
+    // in a sequence of moves, one per place a limb holds at, shown only while it holds there.
     let mut top = vec![0, figure_index];
-    if !problem.limb_holds.is_empty() {
+    let spans = super::hold_spans(problem, result.motion.as_ref());
+    let mut hold_nodes: Vec<(usize, [f64; 2])> = Vec::new();
+    if !spans.is_empty() {
         let holds_index = nodes.len();
         nodes.push(Value::Null);
         let mut children = Vec::new();
-        for h in &problem.limb_holds.holds {
+        for (k, s) in spans.iter().enumerate() {
+            let h = s.hold;
+            let link = &fig.link(h.link).name;
             let pose =
                 Transform::from_parts(h.at, h.rotation.unwrap_or(crate::geometry::Quat::IDENTITY));
+            let places = spans.iter().filter(|o| o.hold.link == h.link).count();
+            let nth = spans[..k].iter().filter(|o| o.hold.link == h.link).count() + 1;
+            let name = if places > 1 {
+                format!("hold:{link}:{nth}")
+            } else {
+                format!("hold:{link}")
+            };
             children.push(nodes.len());
+            hold_nodes.push((nodes.len(), s.times_s));
             let extras = json!({"hold": {
-                "link": fig.link(h.link).name,
+                "link": link,
                 "orientation": h.rotation.is_some(),
                 "point_m": h.point_local.to_array(),
+                "frames": s.frames,
+                "times_s": s.times_s,
             }});
-            nodes.push(node(
-                &format!("hold:{}", fig.link(h.link).name),
-                &pose,
-                None,
-                extras,
-            ));
+            nodes.push(node(&name, &pose, None, extras));
         }
         nodes[holds_index] = json!({"name": "holds", "children": children});
         top.push(holds_index);
+    }
+    // Only a sequence's holds come and go.
+    if result.motion.as_ref().is_none_or(|m| m.moves.is_empty()) {
+        hold_nodes.clear();
     }
 
     let animation = match &result.motion {
@@ -202,6 +219,7 @@ pub fn motion_glb(problem: &Problem, result: &PlanResult) -> Vec<u8> {
             m,
             &link_nodes,
             &scene.object_node,
+            &hold_nodes,
             &mut b,
         )),
         _ => None,
@@ -306,12 +324,15 @@ fn scene_nodes(
 }
 
 /// The motion as one glTF animation: per link and per held object, a translation and a
-/// rotation sampler over the frame times, linear.
+/// rotation sampler over the frame times, linear; per hold of a sequence of moves
+/// (`hold_nodes`: its node and the times it holds from and to), a scale sampler, step: 1 while
+/// it holds, 0 before and after.
 fn animation(
     problem: &Problem,
     motion: &Motion,
     link_nodes: &[usize],
     object_node: &[usize],
+    hold_nodes: &[(usize, [f64; 2])],
     b: &mut Builder,
 ) -> Value {
     let fig = &problem.figure;
@@ -364,6 +385,26 @@ fn animation(
         channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "translation"}}));
         samplers.push(json!({"input": input, "output": ra, "interpolation": "LINEAR"}));
         channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "rotation"}}));
+    }
+    let end = motion.times_s.last().copied().unwrap_or(0.0);
+    for (node_index, [from, to]) in hold_nodes {
+        let mut keys: Vec<(f32, f32)> = Vec::new();
+        if *from > 0.0 {
+            keys.push((0.0, 0.0));
+        }
+        keys.push((*from as f32, 1.0));
+        if *to < end {
+            keys.push((*to as f32, 0.0));
+        }
+        keys.dedup_by(|b, a| b.0 <= a.0);
+        let t: Vec<f32> = keys.iter().map(|k| k.0).collect();
+        let v: Vec<f32> = keys.iter().flat_map(|k| [k.1; 3]).collect();
+        let ti = b.floats(&t, "SCALAR", 1, None, true);
+        let va = b.floats(&v, "VEC3", 3, None, false);
+        samplers.push(json!({"input": ti, "output": va, "interpolation": "STEP"}));
+        channels.push(
+            json!({"sampler": samplers.len() - 1, "target": {"node": node_index, "path": "scale"}}),
+        );
     }
     json!({"name": problem.name, "samplers": samplers, "channels": channels})
 }

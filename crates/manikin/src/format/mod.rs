@@ -38,6 +38,63 @@ pub(crate) fn root_link_pose(fig: &crate::model::Figure, c: &crate::cspace::Conf
     [p.x, p.y, p.z, heading, pitch, roll]
 }
 
+/// A hold over the frames where it holds: one place of one limb, for as many consecutive
+/// moves as it stays there ([`crate::planner::moves`]); a task of one move holds each of its
+/// holds over every frame.
+pub(crate) struct HoldSpan<'a> {
+    /// The hold.
+    pub hold: &'a crate::holds::Hold,
+    /// Its first and last frames (inclusive).
+    pub frames: [usize; 2],
+    /// Their times (s).
+    pub times_s: [f64; 2],
+}
+
+/// The holds of a result, each over its span of frames, in the order they begin (one per
+/// problem hold over the whole motion, or none, without a motion of moves).
+pub(crate) fn hold_spans<'a>(
+    problem: &'a Problem,
+    motion: Option<&'a crate::planner::Motion>,
+) -> Vec<HoldSpan<'a>> {
+    let n = motion.map_or(1, |m| m.frames.len().max(1));
+    let end = motion
+        .and_then(|m| m.times_s.last().copied())
+        .unwrap_or(0.0);
+    let moves = motion.map_or(&[][..], |m| &m.moves[..]);
+    if moves.is_empty() {
+        return problem
+            .limb_holds
+            .holds
+            .iter()
+            .map(|hold| HoldSpan {
+                hold,
+                frames: [0, n - 1],
+                times_s: [0.0, end],
+            })
+            .collect();
+    }
+    let mut out: Vec<HoldSpan<'a>> = Vec::new();
+    for m in moves {
+        for h in &m.holds.holds {
+            let same = |s: &HoldSpan| {
+                s.hold.link == h.link && s.hold.at == h.at && s.frames[1] == m.frames[0]
+            };
+            match out.iter_mut().find(|s| same(s)) {
+                Some(s) => {
+                    s.frames[1] = m.frames[1];
+                    s.times_s[1] = m.times_s[1];
+                }
+                None => out.push(HoldSpan {
+                    hold: h,
+                    frames: m.frames,
+                    times_s: m.times_s,
+                }),
+            }
+        }
+    }
+    out
+}
+
 /// `C v` ([`y_up_rotation`]) with exact components (no rounding of the quarter turn).
 pub(crate) fn y_up(v: Vec3) -> Vec3 {
     Vec3::new(v.x, v.z, -v.y)

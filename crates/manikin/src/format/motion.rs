@@ -46,7 +46,12 @@ struct HoldEntry<'a> {
     point_m: [f64; 3],
     /// Whether its orientation is kept too.
     orientation: bool,
-    /// The largest distance of the held point from its place over the frames (m).
+    /// The first and last frames it holds (inclusive): every frame, but in a sequence of moves
+    /// (where a limb lets go of one hold for the next).
+    frames: [usize; 2],
+    /// Their times (s).
+    times_s: [f64; 2],
+    /// The largest distance of the held point from its place over those frames (m).
     max_drift_m: Option<f64>,
 }
 
@@ -113,8 +118,12 @@ struct MotionFile<'a> {
     units: Units,
     #[serde(flatten)]
     status: &'a PlanStatus,
-    /// The hands and feet held in the world (standing is the two feet).
+    /// The hands and feet held in the world (standing is the two feet), each over the frames it
+    /// holds.
     holds: Vec<HoldEntry<'a>>,
+    /// The moves of a sequence (`[[moves]]`), in order: each one's name, limb, frames, times.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    moves: &'a [crate::planner::moves::MoveSpan],
     dofs: Vec<DofEntry<'a>>,
     frame_time_s: Option<f64>,
     frames: Vec<Frame>,
@@ -196,6 +205,7 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
         },
         status: &result.status,
         holds: holds_of(problem, result),
+        moves: result.motion.as_ref().map_or(&[][..], |m| &m.moves[..]),
         dofs: fig.dofs()[joints..]
             .iter()
             .map(|d| DofEntry {
@@ -251,31 +261,43 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
     s
 }
 
-/// The holds of `problem`, each with its drift over the frames of `result`.
-fn holds_of<'a>(problem: &'a Problem, result: &PlanResult) -> Vec<HoldEntry<'a>> {
+/// The holds of `problem` (of each move, in a sequence), each with its drift over the frames
+/// where it holds.
+fn holds_of<'a>(problem: &'a Problem, result: &'a PlanResult) -> Vec<HoldEntry<'a>> {
     let fig = &problem.figure;
-    let holds = &problem.limb_holds;
-    let drift: Option<Vec<f64>> = result.motion.as_ref().map(|m| {
-        let mut data = crate::kinematics::KinematicsData::new(fig);
-        let mut worst = vec![0.0f64; holds.holds.len()];
-        for c in &m.frames {
-            crate::kinematics::forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
-            for (w, (dp, _)) in worst.iter_mut().zip(holds.residuals(&data)) {
-                *w = w.max(dp);
+    let motion = result.motion.as_ref();
+    super::hold_spans(problem, motion)
+        .into_iter()
+        .map(|s| {
+            let h = s.hold;
+            let drift = motion.map(|m| {
+                let mut data = crate::kinematics::KinematicsData::new(fig);
+                let one = crate::holds::Holds::new(fig, vec![h.clone()]).ok();
+                m.frames
+                    .get(s.frames[0]..=s.frames[1])
+                    .unwrap_or(&[])
+                    .iter()
+                    .map(|c| {
+                        crate::kinematics::forward_kinematics(
+                            fig,
+                            &c.root.transform(),
+                            &c.q,
+                            &mut data,
+                        );
+                        one.as_ref()
+                            .map_or(0.0, |o| o.residuals(&data).first().map_or(0.0, |r| r.0))
+                    })
+                    .fold(0.0f64, f64::max)
+            });
+            HoldEntry {
+                link: &fig.link(h.link).name,
+                at_m: h.at.to_array(),
+                point_m: h.point_local.to_array(),
+                orientation: h.rotation.is_some(),
+                frames: s.frames,
+                times_s: s.times_s,
+                max_drift_m: drift,
             }
-        }
-        worst
-    });
-    holds
-        .holds
-        .iter()
-        .enumerate()
-        .map(|(i, h)| HoldEntry {
-            link: &fig.link(h.link).name,
-            at_m: h.at.to_array(),
-            point_m: h.point_local.to_array(),
-            orientation: h.rotation.is_some(),
-            max_drift_m: drift.as_ref().map(|d| d[i]),
         })
         .collect()
 }

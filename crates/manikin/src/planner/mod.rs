@@ -12,6 +12,7 @@
 //! * [`planar`]: the Planar algorithm ASUB1, the whole figure on the floor.
 //! * [`playback`]: the Playback algorithm A4 (A4a, A4b), frames from the chain of tables.
 //! * [`gait`]: the floor path walked in steps, after the refinement, where the root moves.
+//! * [`moves`]: a sequence of moves (a climb: one limb at a time to a new hold), planned in turn.
 //! * [`chain`]: the chain of (q, t) tables these build and read.
 //! * [`stage`]: the free-cell rule of a stage, and each worker's scratch.
 //! * [`problem`], [`settings`]: what to plan and how.
@@ -24,6 +25,7 @@ pub mod basic;
 pub mod chain;
 pub mod control;
 pub mod gait;
+pub mod moves;
 pub mod planar;
 pub mod playback;
 pub mod problem;

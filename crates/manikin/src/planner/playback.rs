@@ -146,6 +146,7 @@ impl Verification {
             first_contact: self.first_contact,
             refinement: None,
             gait: None,
+            moves: Vec::new(),
         }
     }
 }

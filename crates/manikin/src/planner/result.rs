@@ -307,6 +307,9 @@ pub struct Motion {
     pub refinement: Option<Box<super::refine::Refinement>>,
     /// What the gait did, where the root moves ([`super::gait`]).
     pub gait: Option<Box<super::gait::GaitReport>>,
+    /// The moves of a sequence, in order, where it is one ([`super::moves`]); empty for a
+    /// single move (the problem's holds held it throughout).
+    pub moves: Vec<super::moves::MoveSpan>,
 }
 
 /// What [`plan`] returns.

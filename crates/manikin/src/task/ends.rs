@@ -52,15 +52,17 @@ pub(super) fn ends_of(
     stands: bool,
 ) -> Result<Ends, TaskError> {
     let mut start = end_of(ctx, "start", &spec.start, figure)?;
-    let mut goal = end_of(ctx, "goal", &spec.goal, figure)?;
+    // A sequence of moves ends where its last move ends: the goal is the start here (the task's
+    // moves module plans on from it).
+    let sequence = !spec.moves.is_empty();
+    let mut goal = if sequence {
+        start.clone()
+    } else {
+        end_of(ctx, "goal", &spec.goal, figure)?
+    };
     let limb_holds = limb_holds_of(ctx, spec, figure, &start, stands)?;
     let seed = spec.planner.seed.max(0) as u64;
-    // A posture pushed clear of contacts keeps half the planner's clearance (the margin its
-    // paths keep), where that is a usable number (it is checked with the settings).
-    let clearance = Some(0.5 * spec.planner.clearance_m)
-        .filter(|c| c.is_finite() && *c >= 0.0 && *c < 0.5)
-        .unwrap_or(0.0)
-        .max(1e-3);
+    let clearance = clearance_of(spec.planner.clearance_m);
     let none = |_: &KinematicsData| Vec::new();
     let how = Solving {
         seed,
@@ -136,7 +138,11 @@ pub(super) fn ends_of(
     let world = CollisionWorld::new(figure, scene)
         .and_then(|w| w.with_held(holds.clone()))
         .map_err(|e| ctx.invalid("scene", e.to_string()))?;
-    let goal_ik = if spec.goal.targets.is_empty() && kept(figure, &limb_holds, &goal) {
+    if sequence {
+        goal = start.clone();
+    }
+    let goal_ik = if sequence || (spec.goal.targets.is_empty() && kept(figure, &limb_holds, &goal))
+    {
         None
     } else {
         let carried = held_loads(&holds, scene);
@@ -170,6 +176,15 @@ pub(super) fn ends_of(
         start_ik,
         goal_ik,
     })
+}
+
+/// The clearance a posture pushed clear of contacts keeps (m): half the planner's clearance
+/// (the margin its paths keep) where that is a usable number, and at least 1 mm.
+pub(super) fn clearance_of(planner_clearance_m: f64) -> f64 {
+    Some(0.5 * planner_clearance_m)
+        .filter(|c| c.is_finite() && *c >= 0.0 && *c < 0.5)
+        .unwrap_or(0.0)
+        .max(1e-3)
 }
 
 /// The configuration an end (`start` or `goal`) states, before its targets are solved.
@@ -217,17 +232,17 @@ fn end_of(ctx: &Ctx, key: &str, e: &EndSpec, fig: &Figure) -> Result<Config, Tas
 /// clear of contacts keeps (m), and the capacities and loads (for the kinematics given) that
 /// measure a posture's effort.
 #[derive(Clone, Copy)]
-struct Solving<'a> {
-    seed: u64,
-    clearance: f64,
-    strength: &'a StrengthModel,
-    loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
+pub(super) struct Solving<'a> {
+    pub(super) seed: u64,
+    pub(super) clearance: f64,
+    pub(super) strength: &'a StrengthModel,
+    pub(super) loads: &'a dyn Fn(&KinematicsData) -> Vec<Load>,
     /// The posture the end is reached from (the start, for the goal), if any.
-    from: Option<&'a Config>,
+    pub(super) from: Option<&'a Config>,
     /// The limbs held in the world: their supports carry the figure.
-    holds: &'a Holds,
+    pub(super) holds: &'a Holds,
     /// The DOFs a posture pushed clear of contacts may move (`None`: any that helps).
-    clear_only: Option<&'a [DofId]>,
+    pub(super) clear_only: Option<&'a [DofId]>,
 }
 
 /// Points of the straight line from the start to a goal posture checked when goals are ranked
@@ -251,7 +266,7 @@ const EFFORT_WEIGHT: f64 = 2.0;
 
 /// Solves an end's link targets by inverse kinematics, from its posture, for a configuration
 /// free of collision in `world`; the configuration takes the solution (or the best attempt).
-fn solve_targets(
+pub(super) fn solve_targets(
     ctx: &Ctx,
     key: &str,
     end: &EndSpec,
@@ -545,7 +560,7 @@ fn held_names(
 }
 
 /// Whether `c` keeps every hold (to the holds' tolerance).
-fn kept(figure: &Figure, holds: &Holds, c: &Config) -> bool {
+pub(super) fn kept(figure: &Figure, holds: &Holds, c: &Config) -> bool {
     let mut data = KinematicsData::new(figure);
     forward_kinematics(figure, &c.root.transform(), &c.q, &mut data);
     holds.residuals(&data).iter().all(|(dp, dr)| {
@@ -554,7 +569,7 @@ fn kept(figure: &Figure, holds: &Holds, c: &Config) -> bool {
 }
 
 /// The holds as inverse-kinematics targets (an end's postures are solved to keep them).
-fn hold_targets(holds: &Holds) -> Vec<IkTarget> {
+pub(super) fn hold_targets(holds: &Holds) -> Vec<IkTarget> {
     holds
         .holds
         .iter()

@@ -5,8 +5,8 @@
 //! Entry points: [`Task::load`], [`Task::from_text`], [`TaskError`] (every way a task can be
 //! wrong, each naming the file, the key, its line and column, and what would be valid).
 //! Modules: [`spec`] (the schema), [`source`] (key paths, locations, overrides), `validate`
-//! (values and the scene), `ends` (start and goal, holds, inverse kinematics), `strength`
-//! (`[strength]`).
+//! (values and the scene), `ends` (start and goal, holds, inverse kinematics), [`moves`] (a
+//! sequence of moves, a problem each), `strength` (`[strength]`).
 //!
 //! A task names the figure (the default human's parameters), the scene, the start and the goal
 //! (a named posture, angles by DOF name on top of it, a root pose, and link targets solved by
@@ -16,6 +16,7 @@
 //! errors: the task loads, and [`crate::check`] reports the start or goal invalid.
 
 mod ends;
+pub mod moves;
 pub mod source;
 pub mod spec;
 mod strength;
@@ -135,6 +136,9 @@ pub struct Task {
     pub start_ik: Option<EndIk>,
     /// The goal's inverse kinematics, when the goal has targets.
     pub goal_ik: Option<EndIk>,
+    /// A sequence of moves (`[[moves]]`), each a problem of its own, planned in turn; empty for a
+    /// task of one move (`problem`, from start to goal). With moves, `problem` is the first's.
+    pub moves: Vec<moves::MoveTask>,
 }
 
 impl Task {
@@ -206,8 +210,19 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     let (figure, body) = figure_of(ctx, &spec)?;
     // Standing (both feet held) unless the figure walks; the pelvis's own DOFs (the free root)
     // move only when something holds the figure up.
+    let sequence = !spec.moves.is_empty();
+    if sequence {
+        let g = &spec.goal;
+        if g.posture.is_some() || !g.angles_deg.is_empty() || !g.targets.is_empty() {
+            return Err(ctx.invalid(
+                "goal",
+                "a task with [[moves]] ends where its last move ends; remove [goal] (or the \
+                 moves)",
+            ));
+        }
+    }
     let (a, b) = (&spec.start.root, &spec.goal.root);
-    let walks = a.position_m != b.position_m || a.heading_deg != b.heading_deg;
+    let walks = !sequence && (a.position_m != b.position_m || a.heading_deg != b.heading_deg);
     let held_in_world = spec.holds.iter().any(|h| h.object.is_none());
     if walks && held_in_world {
         return Err(ctx.invalid(
@@ -253,9 +268,34 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     )?;
     settings.strength = strength.weights;
     settings.projection = strength.projection;
-    let problem = problem
-        .with_strength(strength.model)
-        .with_loads(strength.loads);
+    let mut moves = if sequence {
+        let seq = moves::Sequence {
+            figure: &problem.figure,
+            scene: &problem.scene,
+            strength: &strength.model,
+            branches: &branches,
+            order,
+            seed: settings.seed,
+            clearance: ends::clearance_of(settings.clearance_m),
+        };
+        moves::moves_of(ctx, &spec, &seq, &name, &problem.start, &problem.limb_holds)?
+    } else {
+        Vec::new()
+    };
+    for m in &mut moves {
+        let p = &m.planned.problem;
+        lattices_fit(ctx, p, &settings)?;
+        m.planned.problem = p
+            .clone()
+            .with_strength(strength.model.clone())
+            .with_loads(strength.loads.clone());
+    }
+    let problem = match moves.first() {
+        Some(m) => m.planned.problem.clone(),
+        None => problem
+            .with_strength(strength.model)
+            .with_loads(strength.loads),
+    };
     Ok(Task {
         name,
         description: spec.task.description.clone().unwrap_or_default(),
@@ -264,6 +304,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
         settings,
         start_ik: ends.start_ik,
         goal_ik: ends.goal_ik,
+        moves,
     })
 }
 

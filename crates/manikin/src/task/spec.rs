@@ -31,6 +31,11 @@ pub struct TaskFile {
     /// held in the world (`place`, `place_m`: the limb is solved to keep it, not planned).
     #[serde(default)]
     pub holds: Vec<HoldSpec>,
+    /// A sequence of moves from the start (a climb, report Fig. 18): each takes one held hand or
+    /// foot to a new hold while the others hold, or shifts the torso with every limb holding.
+    /// The task then ends where its last move ends (no `[goal]`).
+    #[serde(default)]
+    pub moves: Vec<MoveSpec>,
     /// Branches, Cspace groups and planning order.
     #[serde(default)]
     pub grouping: GroupingSpec,
@@ -386,6 +391,36 @@ pub struct HoldSpec {
     /// Hold the link's orientation too, as it is at the start (default: true with
     /// `place = "start"`, false with `place_m`).
     pub keep_orientation: Option<bool>,
+}
+
+/// `[[moves]]`: one move of a sequence: a `limb` to a new hold `to_m`, or a `torso` shift.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MoveSpec {
+    /// A name for messages and outputs; default `move K`.
+    pub name: Option<String>,
+    /// The held hand or foot that lets go and moves (a link held by a `[[holds]]` entry).
+    pub limb: Option<String>,
+    /// Its new hold: where its held point goes (world, m); it holds there from then on, turned
+    /// as it arrives when its hold keeps its orientation.
+    pub to_m: Option<[f64; 3]>,
+    /// A torso move instead: the pelvis shifts while every held limb holds.
+    pub torso: Option<TorsoSpec>,
+}
+
+/// `torso = { up_m = 0.25, forward_m = 0.05, tilt_deg = 0.0 }`: a shift of the pelvis.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorsoSpec {
+    /// Upward (m).
+    #[serde(default)]
+    pub up_m: f64,
+    /// Forward, along the figure's heading (m).
+    #[serde(default)]
+    pub forward_m: f64,
+    /// Forward tilt (deg).
+    #[serde(default)]
+    pub tilt_deg: f64,
 }
 
 /// `[grouping]`.

@@ -1,0 +1,183 @@
+//! A sequence of moves (report section 12, Fig. 18): one hand or foot at a time lets go of its
+//! hold and goes to a new one while the other limbs hold, or the torso shifts with every limb
+//! holding; each move is a planning problem of its own, planned in turn from where the last
+//! ended, and the motions are joined into one.
+//!
+//! Entry points: [`Move`] (one move's problem), [`plan_moves`], [`MoveSpan`] (where a move is in
+//! the joined motion, and what held it).
+//!
+//! The report plans one limb while the other three are held by a hold constraint, the positions
+//! of the grasps and footholds given by the user; its planner cannot handle the closed loops
+//! themselves. Here each move's held limbs are solved by inverse kinematics at every cell and
+//! frame ([`crate::holds`]), so a move plans the free limb together with the torso and pelvis
+//! that carry it, and a torso move plans the pelvis with all four limbs following.
+//!
+//! Each move keeps its own timing (rest to rest, human speeds): a climber moves one limb, settles,
+//! then the next. The joined motion's frames are evenly timed within each move; where moves meet,
+//! the last frame of one is the first of the next (it is kept once).
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::control::plan_with;
+use super::problem::Problem;
+use super::result::{Motion, PlanResult, PlanStats, PlanStatus, Progress};
+use super::settings::Settings;
+use crate::holds::Holds;
+
+/// One move of a sequence: its name, the limb it moves (`None`: the torso, every limb holding),
+/// and its problem (start where the previous move ended, its holds the limbs that hold during
+/// it).
+#[derive(Clone, Debug)]
+pub struct Move {
+    /// A name for messages and outputs (`right hand to jug 3`).
+    pub name: String,
+    /// The hand or foot that moves to a new hold, by link name; `None` for a torso move.
+    pub limb: Option<String>,
+    /// What to plan.
+    pub problem: Problem,
+}
+
+/// Where a move is in a joined motion ([`Motion::moves`]), and what held the figure during it.
+#[derive(Clone, Debug, Serialize)]
+pub struct MoveSpan {
+    /// The move's name.
+    pub name: String,
+    /// The limb it moved (`null`: the torso).
+    pub limb: Option<String>,
+    /// Its first and last frames (inclusive; the last is the next move's first).
+    pub frames: [usize; 2],
+    /// Its start and end times (s).
+    pub times_s: [f64; 2],
+    /// Cells its plan evaluated.
+    pub cells_evaluated: u64,
+    /// The limbs held during it.
+    #[serde(skip)]
+    pub holds: Arc<Holds>,
+}
+
+/// Plans `moves` in turn with `settings`, reporting each stage to `progress`, and joins their
+/// motions. The first move that does not solve ends the plan with its status, its message
+/// naming the move; the statistics are every planned move's, its groups' names prefixed with
+/// the move's number (`3:leg_r.1`).
+pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> PlanResult {
+    let mut stats = PlanStats::default();
+    let mut joined: Option<Motion> = None;
+    for (k, m) in moves.iter().enumerate() {
+        let r = plan_with(&m.problem, settings, progress);
+        let cells = r.stats.stage_sum(|s| s.cells_evaluated);
+        add_stats(&mut stats, k, r.stats);
+        let motion = match r.motion {
+            Some(motion) if r.status == PlanStatus::Solved => motion,
+            _ => return failed(r.status, k, m, stats),
+        };
+        let span = MoveSpan {
+            name: m.name.clone(),
+            limb: m.limb.clone(),
+            frames: [0, 0],
+            times_s: [0.0, 0.0],
+            cells_evaluated: cells,
+            holds: m.problem.limb_holds.clone(),
+        };
+        joined = Some(match joined {
+            None => {
+                let mut motion = motion;
+                let n = motion.frames.len();
+                let end = motion.times_s.last().copied().unwrap_or(0.0);
+                motion.moves = vec![MoveSpan {
+                    frames: [0, n.saturating_sub(1)],
+                    times_s: [0.0, end],
+                    ..span
+                }];
+                motion
+            }
+            Some(before) => join(before, motion, span),
+        });
+    }
+    stats.cells_evaluated = stats.stage_sum(|s| s.cells_evaluated);
+    PlanResult {
+        status: PlanStatus::Solved,
+        motion: joined,
+        chain: None,
+        stats,
+    }
+}
+
+/// `next` appended to `before`, its first frame (the last of `before`) kept once and its times
+/// after `before`'s.
+fn join(mut before: Motion, next: Motion, span: MoveSpan) -> Motion {
+    let first = before.frames.len().saturating_sub(1);
+    let offset = before.times_s.last().copied().unwrap_or(0.0);
+    let skip = usize::from(!before.frames.is_empty());
+    let n = next.frames.len();
+    before.frames.extend(next.frames.into_iter().skip(skip));
+    before
+        .times_s
+        .extend(next.times_s.iter().skip(skip).map(|t| t + offset));
+    before
+        .clearance_m
+        .extend(next.clearance_m.into_iter().skip(skip));
+    before
+        .obstacle_clearance_m
+        .extend(next.obstacle_clearance_m.into_iter().skip(skip));
+    before
+        .floor_clearance_m
+        .extend(next.floor_clearance_m.into_iter().skip(skip));
+    before
+        .torque_nm
+        .extend(next.torque_nm.into_iter().skip(skip));
+    before
+        .utilization
+        .extend(next.utilization.into_iter().skip(skip));
+    if before.first_contact.is_none() {
+        before.first_contact = next
+            .first_contact
+            .map(|(at, what)| (at + first as f64, what));
+    }
+    before.verified &= next.verified;
+    let end = before.times_s.last().copied().unwrap_or(0.0);
+    before.frame_time_s = end / (before.frames.len().max(2) - 1) as f64;
+    before.moves.push(MoveSpan {
+        frames: [first, first + n.saturating_sub(1)],
+        times_s: [offset, end],
+        ..span
+    });
+    before
+}
+
+/// `stats` with move `k`'s added: its stages (named `k:group`), schemes and totals.
+fn add_stats(stats: &mut PlanStats, k: usize, mut s: PlanStats) {
+    let tag = |x: &mut super::StageStats| x.name = format!("{k}:{}", x.name);
+    if let Some(p) = s.planar.as_mut() {
+        tag(p);
+    }
+    s.groups.iter_mut().for_each(tag);
+    stats.groups.extend(s.planar);
+    stats.groups.extend(s.groups);
+    stats.schemes.extend(s.schemes);
+    stats.dofs_moved = stats.dofs_moved.max(s.dofs_moved);
+    stats.collision_checks += s.collision_checks;
+    stats.compute_time_s += s.compute_time_s;
+    stats.playback_time_s += s.playback_time_s;
+}
+
+/// The plan ended by move `k`'s `status`, its message naming the move.
+fn failed(mut status: PlanStatus, k: usize, m: &Move, mut stats: PlanStats) -> PlanResult {
+    let prefix = format!("move {} of the sequence (`{}`): ", k + 1, m.name);
+    match &mut status {
+        PlanStatus::Solved => {}
+        PlanStatus::NoPath { message, .. }
+        | PlanStatus::BudgetExhausted { message, .. }
+        | PlanStatus::Cancelled { message, .. }
+        | PlanStatus::StrengthInfeasible { message, .. }
+        | PlanStatus::HoldNotKept { message, .. } => message.insert_str(0, &prefix),
+    }
+    stats.cells_evaluated = stats.stage_sum(|s| s.cells_evaluated);
+    PlanResult {
+        status,
+        motion: None,
+        chain: None,
+        stats,
+    }
+}

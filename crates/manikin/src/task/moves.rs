@@ -1,0 +1,375 @@
+//! `[[moves]]`: a task's sequence of moves (a climb, report Fig. 18) resolved into one planning
+//! problem per move ([`crate::planner::moves`]).
+//!
+//! Entry point (for the task module): [`moves_of`].
+//!
+//! From the start (its limbs on the `[[holds]]` places), each move in turn:
+//! * a limb move (`limb`, `to_m`) lets that held hand or foot go: its goal is solved by inverse
+//!   kinematics for the limb's held point at `to_m`, the other holds kept, collision-free and
+//!   as comfortable as found (the ends' solver, [`super::ends`]); from the move's end the limb
+//!   holds at `to_m` (turned as it arrived, where its hold keeps its orientation);
+//! * a torso move (`torso`) shifts and tilts the pelvis with every held limb following.
+//!
+//! Each move starts where the one before it ended. Its root frame is raised to just above the
+//! pelvis (the pelvis's own height DOF only lowers it from its root: a standing figure's pelvis
+//! cannot rise above standing height, a climber's rises a body length), the pose of every link
+//! unchanged: [`rebased`].
+
+use super::ends::{hold_targets, solve_targets, Solving};
+use super::spec::{EndSpec, MoveSpec, TargetSpec, TaskFile};
+use super::validate::Ctx;
+use super::{EndIk, TaskError};
+use crate::collision::CollisionWorld;
+use crate::cspace::{BranchSpec, Config};
+use crate::geometry::Vec3;
+use crate::holds::{contact_point, Hold, Holds};
+use crate::kinematics::ik::IkTarget;
+use crate::kinematics::{forward_kinematics, KinematicsData};
+use crate::model::Figure;
+use crate::planner::moves::Move;
+use crate::planner::Problem;
+use crate::scene::Scene;
+use crate::strength::StrengthModel;
+
+/// Ends a limb move's inverse kinematics tries, each from other seeds, for one that keeps every
+/// hold, and the seeds' change.
+const RESEEDS: u64 = 4;
+/// See [`RESEEDS`].
+const RESEED: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// Most moves of one task.
+pub const MAX_MOVES: usize = 64;
+
+/// Room above the pelvis a move's root frame is put at (m): the pelvis may rise this much within
+/// a limb move (the height DOF's upper bound is its root's height), besides a torso move's rise.
+const HEADROOM_M: f64 = 0.15;
+
+/// A move resolved: its planning problem and, for a limb move, the inverse kinematics of its end.
+#[derive(Clone, Debug)]
+pub struct MoveTask {
+    /// The move.
+    pub planned: Move,
+    /// The limb's inverse kinematics (`None` for a torso move).
+    pub goal_ik: Option<EndIk>,
+}
+
+/// What the moves share: the figure, scene, grouping and the ends' solver settings.
+pub(super) struct Sequence<'a> {
+    pub(super) figure: &'a Figure,
+    pub(super) scene: &'a Scene,
+    pub(super) strength: &'a StrengthModel,
+    pub(super) branches: &'a [BranchSpec],
+    pub(super) order: Option<&'a [String]>,
+    pub(super) seed: u64,
+    pub(super) clearance: f64,
+}
+
+/// The moves of `spec`, from `start` held by `holds`, each a problem named after the task and
+/// the move.
+pub(super) fn moves_of(
+    ctx: &Ctx,
+    spec: &TaskFile,
+    seq: &Sequence,
+    name: &str,
+    start: &Config,
+    holds: &Holds,
+) -> Result<Vec<MoveTask>, TaskError> {
+    let fig = seq.figure;
+    if spec.moves.len() > MAX_MOVES {
+        return Err(ctx.invalid(
+            "moves",
+            format!(
+                "{} moves; a task has at most {MAX_MOVES} (split the sequence into tasks)",
+                spec.moves.len()
+            ),
+        ));
+    }
+    let world =
+        CollisionWorld::new(fig, seq.scene).map_err(|e| ctx.invalid("scene", e.to_string()))?;
+    let mut held: Vec<Hold> = holds.holds.clone();
+    let mut from = start.clone();
+    let mut out = Vec::with_capacity(spec.moves.len());
+    for (i, m) in spec.moves.iter().enumerate() {
+        let key = format!("moves[{i}]");
+        let move_name = m.name.clone().unwrap_or_else(|| format!("move {}", i + 1));
+        let start = rebased(ctx, &key, fig, &from, m)?;
+        let (during, mut goal, goal_ik, after) = match (&m.limb, m.to_m, &m.torso) {
+            (Some(limb), Some(to), None) => {
+                limb_move(ctx, &key, seq, &world, &held, &start, limb, to)?
+            }
+            (None, None, Some(t)) => {
+                ctx.finite(&format!("{key}.torso.up_m"), t.up_m)?;
+                ctx.finite(&format!("{key}.torso.forward_m"), t.forward_m)?;
+                ctx.finite(&format!("{key}.torso.tilt_deg"), t.tilt_deg)?;
+                let mut goal = start.clone();
+                for (dof, by) in [
+                    ("pelvis_forward", t.forward_m),
+                    ("pelvis_height", t.up_m),
+                    ("pelvis_tilt", t.tilt_deg.to_radians()),
+                ] {
+                    if let Some(d) = fig.dof_by_name(dof) {
+                        goal.q[d.index()] += by;
+                    }
+                }
+                // The pelvis where the shift puts it, the trunk and head clear of the face.
+                let holds =
+                    Holds::new(fig, held.clone()).map_err(|e| ctx.invalid(&key, e.to_string()))?;
+                let mut data = KinematicsData::new(fig);
+                let _ = holds.close(fig, &goal.root.transform(), &mut goal.q, &mut data);
+                let root = fig.root();
+                let pelvis = IkTarget {
+                    link: root,
+                    point_local: Vec3::ZERO,
+                    position: data.world_from_link[root.index()].translation,
+                    orientation: Some(data.world_from_link[root.index()].rotation),
+                };
+                cleared(seq, &world, &mut goal, &holds, vec![pelvis]);
+                (held.clone(), goal, None, held.clone())
+            }
+            _ => {
+                return Err(ctx.invalid(
+                    &key,
+                    "a move is a `limb` with its new hold `to_m = [x, y, z]`, or a `torso = { \
+                     up_m = .., forward_m = .., tilt_deg = .. }` shift with every limb holding",
+                ))
+            }
+        };
+        // The end exactly on every hold it leaves for the next move (the limb's new one too).
+        let next = Holds::new(fig, after.clone()).map_err(|e| ctx.invalid(&key, e.to_string()))?;
+        let mut data = KinematicsData::new(fig);
+        if let Err(b) = next.close(fig, &goal.root.transform(), &mut goal.q, &mut data) {
+            return Err(ctx.invalid(
+                &key,
+                format!(
+                    "move `{move_name}` cannot end with its holds kept: {b}; move the hold, or \
+                     shift the torso less"
+                ),
+            ));
+        }
+        if let Some(d) = out_of_limits(fig, &goal) {
+            return Err(ctx.invalid(
+                &key,
+                format!("move `{move_name}` ends with {d}; move the hold, or shift the torso less"),
+            ));
+        }
+        let during = Holds::new(fig, during).map_err(|e| ctx.invalid(&key, e.to_string()))?;
+        let problem = Problem::new(
+            &format!("{name}: {move_name}"),
+            fig.clone(),
+            seq.scene.clone(),
+            Vec::new(),
+            start,
+            goal.clone(),
+        )
+        .and_then(|p| p.with_limb_holds(during, seq.branches, seq.order))
+        .map_err(|e| ctx.invalid(&key, e.to_string()))?;
+        out.push(MoveTask {
+            planned: Move {
+                name: move_name,
+                limb: m.limb.clone(),
+                problem,
+            },
+            goal_ik,
+        });
+        held = after;
+        from = goal;
+    }
+    Ok(out)
+}
+
+/// A move's holds during it, its end (and the inverse kinematics that found it), and its holds
+/// after it.
+type MoveEnd = (Vec<Hold>, Config, Option<EndIk>, Vec<Hold>);
+
+/// `limb`'s move to `to`: the holds during it (the others), its end solved by inverse
+/// kinematics from `start`, and the holds after it (the limb held at `to`).
+#[allow(clippy::too_many_arguments)]
+fn limb_move(
+    ctx: &Ctx,
+    key: &str,
+    seq: &Sequence,
+    world: &CollisionWorld,
+    held: &[Hold],
+    start: &Config,
+    limb: &str,
+    to: [f64; 3],
+) -> Result<MoveEnd, TaskError> {
+    let fig = seq.figure;
+    let link = ctx.link(fig, &format!("{key}.limb"), limb)?;
+    ctx.finite_all(&format!("{key}.to_m"), &to)?;
+    let Some(j) = held.iter().position(|h| h.link == link) else {
+        let names: Vec<&str> = held
+            .iter()
+            .map(|h| fig.link(h.link).name.as_str())
+            .collect();
+        return Err(ctx.invalid(
+            &format!("{key}.limb"),
+            format!(
+                "`{limb}` is not held here; a move takes a held hand or foot to a new hold (held \
+                 now: {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+        ));
+    };
+    let mut during = held.to_vec();
+    let old = during.remove(j);
+    let others = Holds::new(fig, during.clone()).map_err(|e| ctx.invalid(key, e.to_string()))?;
+    let point = contact_point(fig, link);
+    let end = EndSpec {
+        targets: vec![TargetSpec {
+            link: limb.to_string(),
+            position_m: to,
+            point_m: Some(point.to_array()),
+            orientation_deg: None,
+        }],
+        ..EndSpec::default()
+    };
+    let none = |_: &KinematicsData| Vec::new();
+    let mut first: Option<(Config, EndIk, Vec<Hold>)> = None;
+    for attempt in 0..RESEEDS {
+        let how = Solving {
+            seed: seq.seed ^ RESEED.wrapping_mul(attempt),
+            clearance: seq.clearance,
+            strength: seq.strength,
+            loads: &none,
+            from: Some(start),
+            holds: &others,
+            clear_only: None,
+        };
+        let mut goal = start.clone();
+        let ik = solve_targets(ctx, key, &end, fig, world, &mut goal, how)?;
+        if ik.result.accepted {
+            let limb_target = ik.targets.iter().find(|t| t.link == link).cloned();
+            cleared(
+                seq,
+                world,
+                &mut goal,
+                &others,
+                limb_target.into_iter().collect(),
+            );
+        }
+        let mut data = KinematicsData::new(fig);
+        forward_kinematics(fig, &goal.root.transform(), &goal.q, &mut data);
+        // The limb holds where its held point arrived: at `to`, within the inverse kinematics'
+        // tolerance where it converged (a limb at a joint limit may stop a fraction of a
+        // millimetre short, and a hold there is one it keeps).
+        let arrived = data.world_point(link, point);
+        let at = if ik.result.converged {
+            arrived
+        } else {
+            Vec3::from_array(to)
+        };
+        let mut new = Hold::at(fig, link, at).map_err(|e| ctx.invalid(key, e.to_string()))?;
+        new.name = old.name.clone();
+        if old.rotation.is_some() {
+            new.rotation = Some(data.world_from_link[link.index()].rotation);
+        }
+        let mut after = held.to_vec();
+        after[j] = new;
+        // An end whose other limbs the solver left a hair off their holds at a joint limit
+        // cannot keep them: the next seed's end is tried.
+        let mut closed = goal.clone();
+        let keeps = ik.result.accepted
+            && Holds::new(fig, after.clone()).is_ok_and(|h| {
+                h.close(fig, &closed.root.transform(), &mut closed.q, &mut data)
+                    .is_ok()
+            })
+            && out_of_limits(fig, &closed).is_none();
+        if keeps {
+            return Ok((during, goal, Some(ik), after));
+        }
+        first.get_or_insert((goal, ik, after));
+    }
+    let (goal, ik, after) = first.expect("at least one attempt");
+    Ok((during, goal, Some(ik), after))
+}
+
+/// `c` moved, where anything is nearer than the ends' clearance, until nothing is (the holds and
+/// `targets` kept), where that is found; left as it is otherwise (a contact is then the check's
+/// and the plan's to report). A move's end found by the inverse kinematics touches the face by
+/// a hair; the search needs room to arrive.
+fn cleared(
+    seq: &Sequence,
+    world: &CollisionWorld,
+    c: &mut Config,
+    holds: &Holds,
+    mut targets: Vec<IkTarget>,
+) {
+    let fig = seq.figure;
+    let root = c.root.transform();
+    let mut data = KinematicsData::new(fig);
+    forward_kinematics(fig, &root, &c.q, &mut data);
+    if world.push_outs(fig, &data, seq.clearance).is_empty() {
+        return;
+    }
+    targets.extend(hold_targets(holds));
+    let tolerance = (
+        crate::holds::HOLD_TOLERANCE_M,
+        crate::holds::HOLD_TOLERANCE_RAD,
+    );
+    if let Some(q) = crate::collision::clear::clear_posture(
+        world,
+        fig,
+        &root,
+        &c.q,
+        &targets,
+        seq.clearance,
+        tolerance,
+        None,
+    ) {
+        c.q = q;
+    }
+}
+
+/// `c` with its root frame raised to [`HEADROOM_M`] above the pelvis (and a torso move's rise
+/// above that), the pelvis's height DOF lowered by as much: every link where it was.
+fn rebased(
+    ctx: &Ctx,
+    key: &str,
+    fig: &Figure,
+    c: &Config,
+    m: &MoveSpec,
+) -> Result<Config, TaskError> {
+    let Some(h) = fig
+        .dof_by_name("pelvis_height")
+        .filter(|d| !fig.dof(*d).is_fixed())
+    else {
+        return Err(ctx.invalid(
+            key,
+            "a sequence of moves needs the pelvis free to rise and lower (it is, with hands or \
+             feet held in the world)",
+        ));
+    };
+    let rise = m.torso.as_ref().map_or(0.0, |t| t.up_m.max(0.0));
+    let mut out = c.clone();
+    let pelvis_z = c.root.z_m + c.q[h.index()];
+    out.root.z_m = pelvis_z + HEADROOM_M + rise;
+    out.q[h.index()] = -(HEADROOM_M + rise);
+    Ok(out)
+}
+
+/// The first DOF of `c` outside its limits, described.
+fn out_of_limits(fig: &Figure, c: &Config) -> Option<String> {
+    fig.dofs().iter().zip(&c.q).find_map(|(d, v)| {
+        let tol = 1e-9;
+        (*v < d.lower_rad - tol || *v > d.upper_rad + tol).then(|| {
+            let (v, lo, hi, unit) = match d.kind {
+                crate::model::DofKind::Prismatic => (*v, d.lower_rad, d.upper_rad, "m"),
+                _ => (
+                    v.to_degrees(),
+                    d.lower_rad.to_degrees(),
+                    d.upper_rad.to_degrees(),
+                    "deg",
+                ),
+            };
+            format!(
+                "`{}` at {v:.3} {unit}, outside its range {lo:.3} to {hi:.3} {unit}",
+                d.name
+            )
+        })
+    })
+}
