@@ -80,6 +80,7 @@ async function start(): Promise<void> {
     timeline.value = String(t);
     clock.textContent = `${t.toFixed(2)} / ${duration.toFixed(2)} s`;
     view.render();
+    document.body.dataset.holds = String(view.holdsShown());
     document.body.dataset.time = t.toFixed(4);
   };
   const setPlaying = (on: boolean): void => {
@@ -136,6 +137,7 @@ async function start(): Promise<void> {
   requestAnimationFrame(tick);
   document.body.dataset.state = "ready";
   document.body.dataset.collisionShapes = String(view.collisionShapeCount);
+  document.body.dataset.holdMarkers = String(view.holdMarkers.length);
   document.body.dataset.plots = String(plots.count);
 }
 

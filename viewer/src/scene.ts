@@ -227,6 +227,12 @@ export class View {
     this.camera.updateProjectionMatrix();
   }
 
+  /** How many hold markers show at the time last set: all of them, but in a sequence of moves
+   * (the file scales a hold's node to 0 while its limb does not hold there). */
+  holdsShown(): number {
+    return this.holdMarkers.filter((m) => (m.parent?.scale.x ?? 1) > 0.5).length;
+  }
+
   /** Poses the scene at time `t` (s) of the file's animation; the camera moves with the
    * figure when it walks (its orbit around the figure kept). */
   setTime(t: number): void {

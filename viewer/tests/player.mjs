@@ -95,6 +95,8 @@ try {
 
   const s0 = await snap(page, "first");
   out.canvas = s0;
+  out.hold_markers = Number(await page.evaluate(() => document.body.dataset.holdMarkers));
+  out.holds_shown_at_start = Number(await page.evaluate(() => document.body.dataset.holds));
   if (s0.w < 200 || s0.h < 200) fail(`the canvas is ${s0.w}x${s0.h}`);
   if (s0.foreground < 0.02 || s0.colours < 20) fail(`the canvas looks blank: ${JSON.stringify(s0)}`);
 
@@ -107,6 +109,7 @@ try {
   await page.fill("#timeline", String(duration * 0.6));
   await waitTime(page, before);
   await snap(page, "scrubbed");
+  out.holds_shown_scrubbed = Number(await page.evaluate(() => document.body.dataset.holds));
   out.scrub_changed_pixels = await changed(page, "first", "scrubbed");
   if (out.scrub_changed_pixels < 200) fail(`scrubbing changed only ${out.scrub_changed_pixels} pixels`);
   const cursorAfter = await page.$$eval(".timeline-cursor", (cs) => cs.map((c) => c.style.transform));

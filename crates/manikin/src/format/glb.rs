@@ -394,7 +394,9 @@ fn animation(
         }
         keys.push((*from as f32, 1.0));
         if *to < end {
-            keys.push((*to as f32, 0.0));
+            // (a hold of one instant, before its limb's move, shows at that instant)
+            let off = (*to as f32).max(f32::from_bits((*from as f32).to_bits() + 1));
+            keys.push((off, 0.0));
         }
         keys.dedup_by(|b, a| b.0 <= a.0);
         let t: Vec<f32> = keys.iter().map(|k| k.0).collect();

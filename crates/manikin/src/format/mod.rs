@@ -74,22 +74,34 @@ pub(crate) fn hold_spans<'a>(
             .collect();
     }
     let mut out: Vec<HoldSpan<'a>> = Vec::new();
-    for m in moves {
-        for h in &m.holds.holds {
-            let same = |s: &HoldSpan| {
-                s.hold.link == h.link && s.hold.at == h.at && s.frames[1] == m.frames[0]
-            };
-            match out.iter_mut().find(|s| same(s)) {
-                Some(s) => {
-                    s.frames[1] = m.frames[1];
-                    s.times_s[1] = m.times_s[1];
-                }
-                None => out.push(HoldSpan {
-                    hold: h,
-                    frames: m.frames,
-                    times_s: m.times_s,
-                }),
+    // Each hold over the frames of the moves it holds during, from the end of the move that
+    // brings its limb there to the start of the move that takes it away.
+    let mut hold = |h: &'a crate::holds::Hold, frames: [usize; 2], times_s: [f64; 2]| {
+        let same =
+            |s: &HoldSpan| s.hold.link == h.link && s.hold.at == h.at && s.frames[1] == frames[0];
+        match out.iter_mut().find(|s| same(s)) {
+            Some(s) => {
+                s.frames[1] = frames[1];
+                s.times_s[1] = times_s[1];
             }
+            None => out.push(HoldSpan {
+                hold: h,
+                frames,
+                times_s,
+            }),
+        }
+    };
+    for m in moves {
+        let [a, b] = m.frames;
+        let [ta, tb] = m.times_s;
+        if let Some(h) = &m.leaves {
+            hold(h, [a, a], [ta, ta]);
+        }
+        for h in &m.holds.holds {
+            hold(h, m.frames, m.times_s);
+        }
+        if let Some(h) = &m.arrives {
+            hold(h, [b, b], [tb, tb]);
         }
     }
     out

@@ -24,7 +24,7 @@ use super::control::plan_with;
 use super::problem::Problem;
 use super::result::{Motion, PlanResult, PlanStats, PlanStatus, Progress};
 use super::settings::Settings;
-use crate::holds::Holds;
+use crate::holds::{Hold, Holds};
 
 /// One move of a sequence: its name, the limb it moves (`None`: the torso, every limb holding),
 /// and its problem (start where the previous move ended, its holds the limbs that hold during
@@ -37,6 +37,10 @@ pub struct Move {
     pub limb: Option<String>,
     /// What to plan.
     pub problem: Problem,
+    /// The hold the limb lets go of (it held there until the move began), for a limb move.
+    pub leaves: Option<Hold>,
+    /// The hold it arrives at (it holds there from the move's end), for a limb move.
+    pub arrives: Option<Hold>,
 }
 
 /// Where a move is in a joined motion ([`Motion::moves`]), and what held the figure during it.
@@ -55,6 +59,12 @@ pub struct MoveSpan {
     /// The limbs held during it.
     #[serde(skip)]
     pub holds: Arc<Holds>,
+    /// See [`Move::leaves`].
+    #[serde(skip)]
+    pub leaves: Option<Hold>,
+    /// See [`Move::arrives`].
+    #[serde(skip)]
+    pub arrives: Option<Hold>,
 }
 
 /// Plans `moves` in turn with `settings`, reporting each stage to `progress`, and joins their
@@ -79,6 +89,8 @@ pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> P
             times_s: [0.0, 0.0],
             cells_evaluated: cells,
             holds: m.problem.limb_holds.clone(),
+            leaves: m.leaves.clone(),
+            arrives: m.arrives.clone(),
         };
         joined = Some(match joined {
             None => {

@@ -93,6 +93,7 @@ pub(super) fn moves_of(
         let key = format!("moves[{i}]");
         let move_name = m.name.clone().unwrap_or_else(|| format!("move {}", i + 1));
         let start = rebased(ctx, &key, fig, &from, m)?;
+        let before = held.clone();
         let (during, mut goal, goal_ik, after) = match (&m.limb, m.to_m, &m.torso) {
             (Some(limb), Some(to), None) => {
                 limb_move(ctx, &key, seq, &world, &held, &start, limb, to)?
@@ -168,6 +169,8 @@ pub(super) fn moves_of(
                 name: move_name,
                 limb: m.limb.clone(),
                 problem,
+                leaves: before.iter().find(|h| !after.contains(h)).cloned(),
+                arrives: after.iter().find(|h| !before.contains(h)).cloned(),
             },
             goal_ik,
         });
