@@ -6,6 +6,7 @@ how many holds it draws."""
 
 from __future__ import annotations
 
+import itertools
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -48,7 +49,7 @@ def test_the_climb_plans_six_moves_or_more_and_coal_finds_no_contact(climb: Path
     assert {mv["limb"] for mv in moves} - {None} <= LIMBS
     assert any(mv["limb"] is None for mv in moves) and sum(mv["limb"] is not None for mv in moves) >= 5
     # the moves follow each other, frame for frame, in time
-    for a, b in zip(moves, moves[1:], strict=False):
+    for a, b in itertools.pairwise(moves):
         assert a["frames"][1] == b["frames"][0] and a["times_s"][1] == pytest.approx(b["times_s"][0])
     assert moves[-1]["frames"][1] == len(m["frames"]) - 1
     result = verify_glb(climb / "motion.glb")
