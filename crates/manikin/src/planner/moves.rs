@@ -24,7 +24,9 @@ use super::control::plan_with;
 use super::problem::Problem;
 use super::result::{Motion, PlanResult, PlanStats, PlanStatus, Progress};
 use super::settings::Settings;
+use crate::cspace::Config;
 use crate::holds::{Hold, Holds};
+use crate::model::Figure;
 
 /// One move of a sequence: its name, the limb it moves (`None`: the torso, every limb holding),
 /// and its problem (start where the previous move ended, its holds the limbs that hold during
@@ -104,7 +106,7 @@ pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> P
                 }];
                 motion
             }
-            Some(before) => join(before, motion, span),
+            Some(before) => join(&m.problem.figure, before, motion, span),
         });
     }
     stats.cells_evaluated = stats.stage_sum(|s| s.cells_evaluated);
@@ -118,10 +120,30 @@ pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> P
 
 /// `next` appended to `before`, its first frame (the last of `before`) kept once and its times
 /// after `before`'s.
-fn join(mut before: Motion, next: Motion, span: MoveSpan) -> Motion {
-    let first = before.frames.len().saturating_sub(1);
-    let offset = before.times_s.last().copied().unwrap_or(0.0);
-    let skip = usize::from(!before.frames.is_empty());
+fn join(figure: &Figure, mut before: Motion, mut next: Motion, span: MoveSpan) -> Motion {
+    // Every frame in the first move's root frame: a move's root is raised above the pelvis and
+    // the pelvis's height DOF lowered as much ([`crate::task::moves`]); joined, the height is
+    // the pelvis's above the first root again (past its planning bound where the figure has
+    // climbed above it), so that the frames' values run on from move to move.
+    if let (Some(z0), Some(h)) = (
+        before.frames.first().map(|c| c.root.z_m),
+        figure.dof_by_name("pelvis_height"),
+    ) {
+        for c in &mut next.frames {
+            c.q[h.index()] += c.root.z_m - z0;
+            c.root.z_m = z0;
+        }
+    }
+    // The moves meet where one ends and the next starts: that frame is kept once. (Were they
+    // to differ, both are kept, a frame time apart, rather than hide the step between them.)
+    let meets = matches!(
+        (before.frames.last(), next.frames.first()),
+        (Some(a), Some(b)) if same_pose(figure, a, b)
+    );
+    let skip = usize::from(meets);
+    let first = before.frames.len() - usize::from(meets);
+    let offset =
+        before.times_s.last().copied().unwrap_or(0.0) + if meets { 0.0 } else { next.frame_time_s };
     let n = next.frames.len();
     before.frames.extend(next.frames.into_iter().skip(skip));
     before
@@ -156,6 +178,20 @@ fn join(mut before: Motion, next: Motion, span: MoveSpan) -> Motion {
         ..span
     });
     before
+}
+
+/// Whether `a` and `b` put every link in the same place: the same joint angles and the same
+/// pose of the root link (a move's root frame is raised above the pelvis, its height DOF
+/// lowered as much: [`crate::task::moves`]), to a nanometre.
+fn same_pose(figure: &Figure, a: &Config, b: &Config) -> bool {
+    let roots = figure.root_dofs().len();
+    let (ta, tb) = (
+        figure.world_from_root_link(&a.root, &a.q),
+        figure.world_from_root_link(&b.root, &b.q),
+    );
+    a.q[roots..] == b.q[roots..]
+        && (ta.translation - tb.translation).length() < 1e-9
+        && ta.rotation.dot(tb.rotation).abs() > 1.0 - 1e-12
 }
 
 /// `stats` with move `k`'s added: its stages (named `k:group`), schemes and totals.

@@ -125,6 +125,7 @@ pub(super) fn moves_of(
                     orientation: Some(data.world_from_link[root.index()].rotation),
                 };
                 cleared(seq, &world, &mut goal, &holds, vec![pelvis]);
+                continued(&start, &mut goal, &holds);
                 (held.clone(), goal, None, held.clone())
             }
             _ => {
@@ -255,6 +256,13 @@ fn limb_move(
                 limb_target.into_iter().collect(),
             );
         }
+        continued(start, &mut goal, &others);
+        let _ = others.close(
+            fig,
+            &goal.root.transform(),
+            &mut goal.q,
+            &mut KinematicsData::new(fig),
+        );
         let mut data = KinematicsData::new(fig);
         forward_kinematics(fig, &goal.root.transform(), &goal.q, &mut data);
         // The limb holds where its held point arrived: at `to`, within the inverse kinematics'
@@ -289,6 +297,19 @@ fn limb_move(
     }
     let (goal, ik, after) = first.expect("at least one attempt");
     Ok((during, goal, Some(ik), after))
+}
+
+/// `goal` with the limbs that hold during the move put back where they are at `start` (the
+/// closure then solves them from there): a held arm is redundant (nine DOFs for its hand's three
+/// coordinates), and the end's solver may leave it in another of its postures than the one the
+/// move's frames reach by closing it frame after frame from the start. The end must be the
+/// last frame's posture, for the next move starts from it.
+fn continued(start: &Config, goal: &mut Config, holds: &Holds) {
+    for h in &holds.holds {
+        for d in &h.limb {
+            goal.q[d.index()] = start.q[d.index()];
+        }
+    }
 }
 
 /// `c` moved, where anything is nearer than the ends' clearance, until nothing is (the holds and
