@@ -397,3 +397,116 @@ fn out_of_limits(fig: &Figure, c: &Config) -> Option<String> {
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::Task;
+
+    fn climb_text() -> String {
+        let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/climb.toml");
+        std::fs::read_to_string(p).expect("the climb example")
+    }
+
+    fn load(text: &str) -> Result<Task, TaskError> {
+        let base = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        Task::from_text(text, &base, "climb.toml", "climb", &[])
+    }
+
+    fn link_points(fig: &Figure, c: &Config) -> Vec<Vec3> {
+        let mut data = KinematicsData::new(fig);
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        data.world_from_link.iter().map(|t| t.translation).collect()
+    }
+
+    /// Each move starts where the one before it ends (every link in the same place, the root
+    /// frame raised), keeps its holds at both ends, and frees only its own limb.
+    #[test]
+    fn the_climbs_moves_follow_on_and_free_one_limb_each() {
+        let task = load(&climb_text()).expect("the climb loads");
+        assert_eq!(task.moves.len(), 7);
+        let fig = &task.problem.figure;
+        for w in task.moves.windows(2) {
+            let (a, b) = (&w[0].planned.problem, &w[1].planned.problem);
+            let (pa, pb) = (link_points(fig, &a.goal), link_points(fig, &b.start));
+            let gap = pa
+                .iter()
+                .zip(&pb)
+                .map(|(x, y)| (*x - *y).length())
+                .fold(0.0, f64::max);
+            assert!(
+                gap < 1e-9,
+                "{} ends {gap} m from where {} starts",
+                w[0].planned.name,
+                w[1].planned.name
+            );
+            assert!(
+                b.start.root.z_m
+                    > b.start.q[fig.dof_by_name("pelvis_height").expect("dof").index()] + 0.5
+            );
+        }
+        for m in &task.moves {
+            let p = &m.planned.problem;
+            let holding: Vec<&str> = p
+                .limb_holds
+                .holds
+                .iter()
+                .map(|h| fig.link(h.link).name.as_str())
+                .collect();
+            match &m.planned.limb {
+                Some(limb) => {
+                    assert_eq!(holding.len(), 3, "{}", m.planned.name);
+                    assert!(!holding.contains(&limb.as_str()));
+                    let (leaves, arrives) = (m.planned.leaves.as_ref(), m.planned.arrives.as_ref());
+                    assert!(leaves.is_some_and(|h| fig.link(h.link).name == *limb));
+                    assert!(arrives.is_some_and(|h| fig.link(h.link).name == *limb));
+                    assert_ne!(leaves.map(|h| h.at), arrives.map(|h| h.at));
+                }
+                None => assert_eq!(holding.len(), 4),
+            }
+            for c in [&p.start, &p.goal] {
+                let mut data = KinematicsData::new(fig);
+                forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+                for (dp, dr) in p.limb_holds.residuals(&data) {
+                    assert!(
+                        dp <= crate::holds::HOLD_TOLERANCE_M
+                            && dr <= crate::holds::HOLD_TOLERANCE_RAD
+                    );
+                }
+            }
+        }
+    }
+
+    /// A move that cannot end with its holds kept, or of a limb that holds nowhere, is a task
+    /// error naming the move.
+    #[test]
+    fn moves_that_cannot_be_made_are_refused_by_key() {
+        let text = climb_text();
+        let high = text.replacen(
+            "torso = { up_m = 0.22, forward_m = 0.08 }",
+            "torso = { up_m = 0.6 }",
+            1,
+        );
+        assert_ne!(high, text);
+        let e = load(&high).expect_err("the legs do not reach").to_string();
+        assert!(
+            e.contains("moves[2]") && e.contains("cannot end with its holds kept"),
+            "{e}"
+        );
+        let head = text.replacen("limb = \"foot_r\"", "limb = \"head\"", 1);
+        let e = load(&head).expect_err("the head holds nowhere").to_string();
+        assert!(e.contains("moves[0].limb") && e.contains("not held"), "{e}");
+        let both = text.replacen(
+            "to_m = [0.27, -0.12, 0.30]",
+            "to_m = [0.27, -0.12, 0.30]\ntorso = { up_m = 0.1 }",
+            1,
+        );
+        let e = load(&both)
+            .expect_err("a limb and a torso in one move")
+            .to_string();
+        assert!(
+            e.contains("moves[0]") && e.contains("a move is a `limb`"),
+            "{e}"
+        );
+    }
+}
