@@ -54,6 +54,9 @@ fn main() {
         manikin::planner::moves::plan_moves(&moves, &task.settings, &Default::default())
     };
     println!("{:?}", r.status);
+    for sc in &r.stats.schemes {
+        println!("scheme {:?}: {} {}", sc.order, sc.status, sc.message);
+    }
     for g in r.stats.planar.iter().chain(&r.stats.groups) {
         println!(
             "{:10} try {} w {:>4} failed {:5} dofs {} nodes {:>9} evaluated {:>8} free {:>8} regions {:>7} checks {:>8} margin {:.4} time {:.3}s",

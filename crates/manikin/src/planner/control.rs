@@ -394,6 +394,143 @@ pub fn plan_with(problem: &Problem, settings: &Settings, progress: &Progress) ->
     if let Some(r) = ends_in_contact(problem) {
         return r;
     }
+    let decomposed = plan_schemes(problem, settings, progress);
+    if !wants_full_space(problem, settings, &decomposed) {
+        return decomposed;
+    }
+    full_space(problem, settings, progress, decomposed)
+}
+
+/// Whether a plan of the decomposition should be tried again in the whole space ([`connect`]):
+/// it found no path for a reason another search may not meet (a group's start or goal blocked
+/// by the earlier groups' paths, its free space disconnected, its cells' budget spent), or its
+/// motion failed the final check; not for a figure that walks, with strength enforced, or after
+/// a cancel, a wall-clock limit, a hold or strength failure.
+fn wants_full_space(problem: &Problem, settings: &Settings, r: &PlanResult) -> bool {
+    if problem.root_moves()
+        || settings.strength.enforce
+        || problem.grouping.planned_groups().is_empty()
+    {
+        return false;
+    }
+    match &r.status {
+        PlanStatus::NoPath { reason, .. } => matches!(
+            reason,
+            SearchFailure::StartBlocked
+                | SearchFailure::GoalBlocked
+                | SearchFailure::Disconnected
+                | SearchFailure::OutOfWork { .. }
+        ),
+        PlanStatus::BudgetExhausted { budget, .. } => budget == "cells",
+        PlanStatus::Solved => unverified(r),
+        _ => false,
+    }
+}
+
+/// The whole-space fallback after the decomposition's `failed` plan: RRT-Connect
+/// ([`connect`]), then playback, holds, refinement as for any path. Its try is added to the
+/// schemes tried; when it finds no path (or its motion fails the final check), `failed` is
+/// returned with it recorded.
+fn full_space(
+    problem: &Problem,
+    settings: &Settings,
+    progress: &Progress,
+    mut failed: PlanResult,
+) -> PlanResult {
+    if failed.stats.schemes.is_empty() {
+        failed.stats.schemes.push(scheme_try(problem, &failed));
+    }
+    let t0 = Instant::now();
+    progress.start("full space", 0);
+    let (path, cs) = super::connect::connect(problem, settings, &|| progress.is_cancelled());
+    progress.finish(path.is_err(), cs.checks);
+    let stage = super::StageStats {
+        name: "full space".into(),
+        dofs: cs.dofs,
+        lattice_nodes: 0,
+        cells_evaluated: cs.checks,
+        cells_free: cs.nodes,
+        regions: 0,
+        expansions: cs.samples,
+        collision_checks: cs.checks * problem.figure.links().len() as u64,
+        margin_m: 0.0,
+        time_s: t0.elapsed().as_secs_f64(),
+        attempt: 0,
+        lookahead_weight: 0.0,
+        failed: path.is_err(),
+    };
+    let mut tried = SchemeTry {
+        order: vec!["full space (RRT-Connect)".into()],
+        groups: Vec::new(),
+        status: String::new(),
+        message: String::new(),
+        cells_evaluated: cs.checks,
+    };
+    let path = match path {
+        Ok(p) => p,
+        Err(reason) => {
+            tried.status = "no_path".into();
+            let why = match reason {
+                SearchFailure::OutOfWork { limit } if limit == settings.max_cells_evaluated => {
+                    format!("its {limit} postures checked spent the work budget")
+                }
+                SearchFailure::Cancelled => "the plan was cancelled".to_string(),
+                _ => format!("{} random postures", cs.samples),
+            };
+            tried.message = format!(
+                "no path in the whole space of its {} DOFs found before {why}",
+                cs.dofs
+            );
+            failed.stats.schemes.push(tried);
+            return failed;
+        }
+    };
+    let mut stats = PlanStats {
+        groups: vec![stage],
+        schemes: std::mem::take(&mut failed.stats.schemes),
+        ..PlanStats::default()
+    };
+    totals(&mut stats, problem, false);
+    stats.compute_time_s = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let played = playback::play_path(problem, settings, &path, &mut stats);
+    if let Err((k, b)) = problem
+        .limb_holds
+        .close_frames(&problem.figure, &mut played.frames.clone())
+    {
+        return hold_not_kept(b, format!("frame {k}"), stats);
+    }
+    progress.start("refinement", 0);
+    let motion = refine::refine(problem, settings, played);
+    if let Some(r) = motion.refinement.as_deref() {
+        stats.collision_checks += r.checks * problem.figure.links().len() as u64;
+    }
+    stats.playback_time_s = t1.elapsed().as_secs_f64();
+    progress.finish(
+        !motion.verified,
+        motion.refinement.as_deref().map_or(0, |r| r.checks),
+    );
+    let result = PlanResult {
+        status: PlanStatus::Solved,
+        motion: Some(motion),
+        chain: None,
+        stats,
+    };
+    let mut tried = scheme_try(problem, &result);
+    tried.order = vec!["full space (RRT-Connect)".into()];
+    tried.groups = Vec::new();
+    if unverified(&result) {
+        failed.stats.schemes = result.stats.schemes;
+        failed.stats.schemes.push(tried);
+        return failed;
+    }
+    let mut result = result;
+    result.stats.schemes.push(tried);
+    result
+}
+
+/// The decomposition's plan with regrouping (see [`plan_with`]).
+fn plan_schemes(problem: &Problem, settings: &Settings, progress: &Progress) -> PlanResult {
     let first = plan_scheme(problem, settings, progress);
     let failing = match regroupable(problem, &first) {
         Some(f) => f,

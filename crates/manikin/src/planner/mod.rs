@@ -11,6 +11,8 @@
 //! * [`search`]: the search the Basic algorithm runs: the lattice, Lozano-Perez regions, A*.
 //! * [`planar`]: the Planar algorithm ASUB1, the whole figure on the floor.
 //! * [`playback`]: the Playback algorithm A4 (A4a, A4b), frames from the chain of tables.
+//! * [`connect`]: beyond the report, RRT-Connect in the whole space when the decomposition
+//!   finds no path under every grouping scheme.
 //! * [`gait`]: the floor path walked in steps, after the refinement, where the root moves.
 //! * [`moves`]: a sequence of moves (a climb: one limb at a time to a new hold), planned in turn.
 //! * [`chain`]: the chain of (q, t) tables these build and read.
@@ -23,6 +25,7 @@
 
 pub mod basic;
 pub mod chain;
+pub mod connect;
 pub mod control;
 pub mod gait;
 pub mod moves;
