@@ -481,3 +481,28 @@ def test_grid_mode_plans_and_coal_verifies_the_glb(name: str, tmp_path: Path) ->
         heading = np.unwrap(np.radians([f["root"][3] for f in motion["frames"]]))
         assert np.sum(np.abs(np.diff(heading))) < 1.5 * np.pi
         assert np.abs(heading).max() < np.pi
+
+
+def test_a_reach_that_must_duck_under_a_rail_plans_in_the_whole_space(tmp_path: Path) -> None:
+    """The decomposition finds no path under any grouping scheme (the trunk's group is planned
+    before the pelvis may lower); the whole-space fallback (RRT-Connect over the plan's DOFs,
+    the free root and the neck) does: motion.json records the schemes tried and which solved,
+    the pelvis lowers on the way (the figure ducks), coal finds no contact, and two threads give
+    the same bytes as one."""
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/duck-under-rail.toml"
+    outs = []
+    for threads in ("1", "2"):
+        out = tmp_path / f"t{threads}"
+        r = run_cli("plan", str(task), "-o", str(out), "--quiet", "--threads", threads)
+        assert r.code == 0, (r.code, r.err)
+        outs.append((out / "motion.json").read_bytes())
+    assert outs[0] == outs[1]
+    motion = json.loads(outs[0])
+    schemes = motion["statistics"]["schemes"]
+    assert len(schemes) >= 2 and all(s["status"] == "no_path" for s in schemes[:-1]), schemes
+    assert schemes[-1]["order"] == ["full space (RRT-Connect)"] and schemes[-1]["status"] == "solved"
+    assert motion["verification"]["verified"] is True
+    pelvis_z = [f["root"][2] for f in motion["frames"]]
+    assert min(pelvis_z) < pelvis_z[0] - 0.05 and abs(pelvis_z[-1] - pelvis_z[0]) < 0.02
+    result = verify_glb(tmp_path / "t1" / "motion.glb")
+    assert result["contacts"] == [], result["contacts"][:5]
