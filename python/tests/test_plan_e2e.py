@@ -506,3 +506,21 @@ def test_a_reach_that_must_duck_under_a_rail_plans_in_the_whole_space(tmp_path: 
     assert min(pelvis_z) < pelvis_z[0] - 0.05 and abs(pelvis_z[-1] - pelvis_z[0]) < 0.02
     result = verify_glb(tmp_path / "t1" / "motion.glb")
     assert result["contacts"] == [], result["contacts"][:5]
+
+
+def test_motion_json_shows_the_backtrack_into_earlier_groups(planned: Callable[[str], Path]) -> None:
+    """The shelf lift's arms need the look-ahead retry: the first try of each arm leaves a later
+    group of the arm without a path, and the branch is planned again from its first group with
+    the later groups' links steering it. motion.json lists every try of every group, in order,
+    the failed ones marked, and the try that solved plans every group of the arm."""
+    motion = json.loads((planned("shelf-lift") / "motion.json").read_text())
+    groups = motion["statistics"]["groups"]
+    for arm in ("arm_l", "arm_r"):
+        tries = [g for g in groups if g["name"].startswith(f"{arm}.")]
+        first = [g for g in tries if g["attempt"] == 0]
+        assert first[-1]["failed"] and first[-1]["name"] != f"{arm}.1", first
+        last = max(g["attempt"] for g in tries)
+        solved = [g for g in tries if g["attempt"] == last]
+        assert last >= 1 and not any(g["failed"] for g in solved)
+        assert solved[0]["name"] == f"{arm}.1" and solved[0]["lookahead_weight"] > 0
+    assert motion["verification"]["verified"] is True
