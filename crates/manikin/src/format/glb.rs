@@ -394,8 +394,8 @@ fn animation(
         }
         keys.push((*from as f32, 1.0));
         if *to < end {
-            // (a hold of one instant, before its limb's move, shows at that instant)
-            let off = (*to as f32).max(f32::from_bits((*from as f32).to_bits() + 1));
+            // Shown up to and at its last frame (a step key takes effect at its time).
+            let off = f32::from_bits((*to as f32).to_bits() + 1);
             keys.push((off, 0.0));
         }
         keys.dedup_by(|b, a| b.0 <= a.0);

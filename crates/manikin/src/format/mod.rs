@@ -77,8 +77,14 @@ pub(crate) fn hold_spans<'a>(
     // Each hold over the frames of the moves it holds during, from the end of the move that
     // brings its limb there to the start of the move that takes it away.
     let mut hold = |h: &'a crate::holds::Hold, frames: [usize; 2], times_s: [f64; 2]| {
-        let same =
-            |s: &HoldSpan| s.hold.link == h.link && s.hold.at == h.at && s.frames[1] == frames[0];
+        // (the next move's first frame is the last one's, or, were they not to meet, the
+        // frame after it)
+        let same = |s: &HoldSpan| {
+            s.hold.link == h.link
+                && s.hold.at == h.at
+                && s.hold.rotation == h.rotation
+                && (s.frames[1] == frames[0] || s.frames[1] + 1 == frames[0])
+        };
         match out.iter_mut().find(|s| same(s)) {
             Some(s) => {
                 s.frames[1] = frames[1];

@@ -179,11 +179,12 @@ impl Tree {
 /// A path from `problem`'s start to its goal in the whole space of its planned DOFs (and any
 /// other that changes between them, the free root and the neck), collision-free and keeping the holds, as configurations
 /// (the held limbs closed), or why none was found within [`MAX_SAMPLES`]; with what the search
-/// did. `cancelled` is polled between samples.
+/// did. `stop` is polled between samples: a cancel or a spent wall-clock limit ends the search
+/// with that failure.
 pub fn connect(
     problem: &Problem,
     settings: &Settings,
-    cancelled: &dyn Fn() -> bool,
+    stop: &dyn Fn() -> Option<SearchFailure>,
 ) -> (Result<Vec<Config>, SearchFailure>, ConnectStats) {
     let fig = &problem.figure;
     let grouping = &problem.grouping;
@@ -262,9 +263,9 @@ pub fn connect(
             spent = true;
             break;
         }
-        if cancelled() {
+        if let Some(why) = stop() {
             stats.checks = space.checks;
-            return (Err(SearchFailure::Cancelled), stats);
+            return (Err(why), stats);
         }
         stats.samples += 1;
         let x: Vec<f64> = space
@@ -316,7 +317,7 @@ pub fn connect(
     };
     // Shortcuts: a straight edge between two postures of the path replaces what lies between.
     for _ in 0..SHORTCUTS {
-        if path.len() < 3 {
+        if path.len() < 3 || space.checks >= budget {
             break;
         }
         let i = rng.random_range(0..path.len() - 2);

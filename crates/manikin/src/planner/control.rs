@@ -441,8 +441,22 @@ fn full_space(
         failed.stats.schemes.push(scheme_try(problem, &failed));
     }
     let t0 = Instant::now();
+    // The plan's wall-clock limit, if it has one, counts from the plan's start.
+    let spent_s = failed.stats.compute_time_s + failed.stats.playback_time_s;
+    let deadline = settings
+        .time_budget_s
+        .map(|s| t0 + Duration::from_secs_f64((s - spent_s).max(0.0)));
+    let stop = || {
+        if progress.is_cancelled() {
+            Some(SearchFailure::Cancelled)
+        } else if deadline.is_some_and(|d| Instant::now() > d) {
+            Some(SearchFailure::OutOfTime)
+        } else {
+            None
+        }
+    };
     progress.start("full space", 0);
-    let (path, cs) = super::connect::connect(problem, settings, &|| progress.is_cancelled());
+    let (path, cs) = super::connect::connect(problem, settings, &stop);
     progress.finish(path.is_err(), cs.checks);
     let stage = super::StageStats {
         name: "full space".into(),
@@ -481,24 +495,79 @@ fn full_space(
                 "no path in the whole space of its {} DOFs found before {why}",
                 cs.dofs
             );
+            tried.status = match reason {
+                SearchFailure::Cancelled => "cancelled",
+                SearchFailure::OutOfTime => "budget_exhausted",
+                SearchFailure::OutOfWork { limit } if limit == settings.max_cells_evaluated => {
+                    "budget_exhausted"
+                }
+                _ => "no_path",
+            }
+            .into();
+            // A search stopped before it could tell (a cancel, a spent budget) says so; one that
+            // drew its postures in vain leaves the decomposition's reason.
+            let group = "full space".to_string();
+            match tried.status.as_str() {
+                "cancelled" => {
+                    failed.status = PlanStatus::Cancelled {
+                        group,
+                        message: "the plan was cancelled during its whole-space search".into(),
+                    }
+                }
+                "budget_exhausted" => {
+                    let (budget, what) = match reason {
+                        SearchFailure::OutOfTime => (
+                            "time",
+                            "the wall-clock limit (planner.time_budget_s)".to_string(),
+                        ),
+                        _ => (
+                            "cells",
+                            format!(
+                                "its work budget of {} postures checked (planner.max_cells_evaluated)",
+                                settings.max_cells_evaluated
+                            ),
+                        ),
+                    };
+                    failed.status = PlanStatus::BudgetExhausted {
+                        group,
+                        budget: budget.into(),
+                        message: format!(
+                            "no grouping scheme found a path, and the whole-space search that \
+                             followed ran out of {what} before it found one"
+                        ),
+                    }
+                }
+                _ => {}
+            }
             failed.stats.schemes.push(tried);
+            failed.stats.groups.push(stage);
             return failed;
         }
     };
+    // The statistics: the decomposition's tries, then the whole-space search.
+    let mut groups = std::mem::take(&mut failed.stats.groups);
+    groups.push(stage);
     let mut stats = PlanStats {
-        groups: vec![stage],
+        groups,
         schemes: std::mem::take(&mut failed.stats.schemes),
         ..PlanStats::default()
     };
     totals(&mut stats, problem, false);
-    stats.compute_time_s = t0.elapsed().as_secs_f64();
+    stats.compute_time_s = failed.stats.compute_time_s + t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let played = playback::play_path(problem, settings, &path, &mut stats);
     if let Err((k, b)) = problem
         .limb_holds
         .close_frames(&problem.figure, &mut played.frames.clone())
     {
-        return hold_not_kept(b, format!("frame {k}"), stats);
+        // (the decomposition's failure stands; the fallback's path is recorded as not kept)
+        let mut tried = tried;
+        tried.status = "hold_not_kept".into();
+        tried.message = format!("{b} at frame {k} of its path");
+        failed.stats.groups = stats.groups;
+        failed.stats.schemes = stats.schemes;
+        failed.stats.schemes.push(tried);
+        return failed;
     }
     progress.start("refinement", 0);
     let motion = refine::refine(problem, settings, played);
@@ -520,6 +589,7 @@ fn full_space(
     tried.order = vec!["full space (RRT-Connect)".into()];
     tried.groups = Vec::new();
     if unverified(&result) {
+        failed.stats.groups = result.stats.groups;
         failed.stats.schemes = result.stats.schemes;
         failed.stats.schemes.push(tried);
         return failed;

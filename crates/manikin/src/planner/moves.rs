@@ -76,8 +76,26 @@ pub struct MoveSpan {
 pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> PlanResult {
     let mut stats = PlanStats::default();
     let mut joined: Option<Motion> = None;
+    // A wall-clock limit is the whole sequence's: each move gets what the ones before it left.
+    let t0 = std::time::Instant::now();
     for (k, m) in moves.iter().enumerate() {
-        let r = plan_with(&m.problem, settings, progress);
+        let mut settings = settings.clone();
+        if let Some(limit) = settings.time_budget_s {
+            let left = limit - t0.elapsed().as_secs_f64();
+            if left <= 0.0 {
+                let status = PlanStatus::BudgetExhausted {
+                    group: format!("{k}"),
+                    budget: "time".into(),
+                    message: format!(
+                        "the wall-clock limit (planner.time_budget_s, {limit} s) ran out before \
+                         the move began"
+                    ),
+                };
+                return failed(status, k, m, stats);
+            }
+            settings.time_budget_s = Some(left);
+        }
+        let r = plan_with(&m.problem, &settings, progress);
         let cells = r.stats.stage_sum(|s| s.cells_evaluated);
         add_stats(&mut stats, k, r.stats);
         let motion = match r.motion {
@@ -110,9 +128,22 @@ pub fn plan_moves(moves: &[Move], settings: &Settings, progress: &Progress) -> P
         });
     }
     stats.cells_evaluated = stats.stage_sum(|s| s.cells_evaluated);
+    let Some(motion) = joined else {
+        return PlanResult {
+            status: PlanStatus::NoPath {
+                group: "moves".into(),
+                reason: super::SearchFailure::StartBlocked,
+                free_fraction: 0.0,
+                message: "a sequence of no moves has nothing to plan".into(),
+            },
+            motion: None,
+            chain: None,
+            stats,
+        };
+    };
     PlanResult {
         status: PlanStatus::Solved,
-        motion: joined,
+        motion: Some(motion),
         chain: None,
         stats,
     }
@@ -170,6 +201,18 @@ fn join(figure: &Figure, mut before: Motion, mut next: Motion, span: MoveSpan) -
             .map(|(at, what)| (at + first as f64, what));
     }
     before.verified &= next.verified;
+    if !meets && before.first_contact.is_none() {
+        // (a move's end is made the next one's start: they always meet; were they not to,
+        // the step between them is unchecked, and the motion is not called verified)
+        before.verified = false;
+        before.first_contact = Some((
+            first as f64 - 1.0,
+            format!(
+                "move `{}` does not start where the one before it ends",
+                span.name
+            ),
+        ));
+    }
     let end = before.times_s.last().copied().unwrap_or(0.0);
     before.frame_time_s = end / (before.frames.len().max(2) - 1) as f64;
     before.moves.push(MoveSpan {

@@ -213,7 +213,9 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     let sequence = !spec.moves.is_empty();
     if sequence {
         let g = &spec.goal;
-        if g.posture.is_some() || !g.angles_deg.is_empty() || !g.targets.is_empty() {
+        let root = &g.root;
+        let moved_root = root.position_m != [0.0, 0.0] || root.heading_deg != 0.0;
+        if g.posture.is_some() || !g.angles_deg.is_empty() || !g.targets.is_empty() || moved_root {
             return Err(ctx.invalid(
                 "goal",
                 "a task with [[moves]] ends where its last move ends; remove [goal] (or the \
@@ -223,6 +225,14 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     }
     let (a, b) = (&spec.start.root, &spec.goal.root);
     let walks = !sequence && (a.position_m != b.position_m || a.heading_deg != b.heading_deg);
+    if sequence && spec.holds.iter().any(|h| h.object.is_some()) {
+        return Err(ctx.invalid(
+            "holds",
+            "a sequence of moves cannot carry an object (its hands hold the wall); plan the \
+             carry as a task of its own"
+                .to_string(),
+        ));
+    }
     let held_in_world = spec.holds.iter().any(|h| h.object.is_none());
     if walks && held_in_world {
         return Err(ctx.invalid(
@@ -291,7 +301,12 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
             .with_loads(strength.loads.clone());
     }
     let problem = match moves.first() {
-        Some(m) => m.planned.problem.clone(),
+        // (named after the task: the outputs' problem)
+        Some(m) => {
+            let mut p = m.planned.problem.clone();
+            p.name = name.clone();
+            p
+        }
         None => problem
             .with_strength(strength.model)
             .with_loads(strength.loads),

@@ -508,5 +508,19 @@ mod tests {
             e.contains("moves[0]") && e.contains("a move is a `limb`"),
             "{e}"
         );
+        let cup = "[[scene.objects]]\nname = \"cup\"\nshape = { type = \"sphere\", radius_m = 0.03 }\n\
+                   position_m = [0.0, -0.35, 0.8]\n\n[[holds]]\nobject = \"cup\"\nlink = \"hand_r\"\n\n[[holds]]";
+        let carry = text.replacen("[[holds]]", cup, 1);
+        let e = load(&carry)
+            .expect_err("a climb does not carry a cup")
+            .to_string();
+        assert!(e.contains("cannot carry an object"), "{e}");
+        let goal = text.replacen(
+            "[planner]",
+            "[goal]\nroot = { position_m = [1.0, 0.0] }\n\n[planner]",
+            1,
+        );
+        let e = load(&goal).expect_err("a sequence has no goal").to_string();
+        assert!(e.contains("ends where its last move ends"), "{e}");
     }
 }
