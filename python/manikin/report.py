@@ -168,6 +168,19 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
     rows.append(("status", status))
     if frames:
         rows.append(("motion", f"{len(frames)} frames over {frames[-1]['time_s']:.2f} s"))
+    moves = motion.get("moves")
+    if isinstance(moves, list) and moves:
+        rows.append(("moves", f"{len(moves)}, one limb at a time (the others holding) or the torso"))
+        for k, mv in enumerate(moves):
+            if not isinstance(mv, dict):
+                continue
+            what = mv.get("limb") or "torso"
+            times = mv.get("times_s") or [0.0, 0.0]
+            try:
+                span = f"{float(times[0]):.2f} to {float(times[1]):.2f} s"
+            except (TypeError, ValueError, IndexError):
+                span = "?"
+            rows.append((f"  {k + 1}", f"{mv.get('name', '')} ({what}, {span})"))
     v = motion.get("verification")
     if v:
         text = "collision-free" if v["verified"] else "CONTACT FOUND"

@@ -143,3 +143,17 @@ def test_a_task_of_moves_has_no_goal_of_its_own(tmp_path: Path) -> None:
     p = _climb_with(tmp_path, "[planner]", '[goal]\nposture = "rest"\n\n[planner]')
     r = run_cli("check", str(p))
     assert r.code == exitcodes.INVALID and "ends where its last move ends" in r.err
+
+
+def test_the_report_lists_the_moves(climb: Path, tmp_path: Path) -> None:
+    import shutil
+
+    d = tmp_path / "climb"
+    shutil.copytree(climb, d)
+    r = run_cli("report", str(d))
+    assert r.code == 0, r.err
+    md = (d / "report" / "summary.md").read_text()
+    m = json.loads((climb / "motion.json").read_text())
+    assert m["task"] == "climb" and "# manikin report: climb\n" in md
+    assert f"**moves**: {len(m['moves'])}" in md
+    assert all(mv["name"] in md for mv in m["moves"])
