@@ -98,10 +98,22 @@ impl Held {
     }
 }
 
+/// The distance between two boxes (0 where they overlap): a lower bound of the distance
+/// between anything inside them.
+fn box_gap(a: &Aabb, b: &Aabb) -> f64 {
+    let gap = |lo_a: f64, hi_a: f64, lo_b: f64, hi_b: f64| (lo_a - hi_b).max(lo_b - hi_a).max(0.0);
+    let x = gap(a.mins.x, a.maxs.x, b.mins.x, b.maxs.x);
+    let y = gap(a.mins.y, a.maxs.y, b.mins.y, b.maxs.y);
+    let z = gap(a.mins.z, a.maxs.z, b.mins.z, b.maxs.z);
+    (x * x + y * y + z * z).sqrt()
+}
+
 /// The figure's and the scene's colliders, ready for queries. Immutable and `Sync`.
 #[derive(Clone)]
 pub struct CollisionWorld {
     objects: Vec<WorldObject>,
+    /// Per object, its world bounding box: the bound that culls the clearance queries.
+    boxes: Vec<Aabb>,
     bvh: Bvh,
     /// The floor: its height, which links may touch it, and its half-space at that height.
     floor: Option<(f64, Vec<bool>, Collider)>,
@@ -188,6 +200,7 @@ impl CollisionWorld {
         let link_spheres = links.iter().map(|c| bounding_sphere(c)).collect();
         let world = CollisionWorld {
             objects,
+            boxes,
             bvh,
             floor,
             links,
@@ -384,16 +397,9 @@ impl CollisionWorld {
     /// The exact distances from `link` at `world_from_link` to the nearest scene object and to
     /// the floor it may not touch (`inf` where there is none).
     pub fn link_clearances(&self, link: LinkId, world_from_link: &Transform) -> (f64, f64) {
-        let (mut objects, mut floor) = (f64::INFINITY, f64::INFINITY);
+        let (objects, _) = self.nearest_object(link, world_from_link);
+        let mut floor = f64::INFINITY;
         let cs = &self.links[link.index()];
-        for (i, o) in self.objects.iter().enumerate() {
-            if self.is_held(i) || o.allowed[link.index()] {
-                continue;
-            }
-            for c in cs {
-                objects = objects.min(dist(world_from_link, c, &o.world_from_object, &o.collider));
-            }
-        }
         if let Some((h, allowed, _)) = &self.floor {
             if !allowed[link.index()] {
                 if let Some(bb) = aabb_of(world_from_link, cs) {
@@ -404,22 +410,55 @@ impl CollisionWorld {
         (objects, floor)
     }
 
+    /// The exact distance from `link` to the nearest scene object it may not touch, and which
+    /// (the first in the scene's order among equally near ones); `(inf, None)` without any.
+    /// Culled by bounding boxes: an object whose box is farther from the link's box than the
+    /// nearest exact distance found (from the object whose box is nearest) cannot be nearer,
+    /// and is not queried; the result is the same as querying every object.
+    fn nearest_object(&self, link: LinkId, world_from_link: &Transform) -> (f64, Option<usize>) {
+        let cs = &self.links[link.index()];
+        let exact = |o: &WorldObject| {
+            cs.iter()
+                .map(|c| dist(world_from_link, c, &o.world_from_object, &o.collider))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let candidates = |i: &usize| !self.is_held(*i) && !self.objects[*i].allowed[link.index()];
+        let Some(lb) = aabb_of(world_from_link, cs) else {
+            return (f64::INFINITY, None);
+        };
+        let gaps: Vec<(usize, f64)> = (0..self.objects.len())
+            .filter(candidates)
+            .map(|i| (i, box_gap(&lb, &self.boxes[i])))
+            .collect();
+        let Some(&(first, _)) = gaps.iter().min_by(|a, b| a.1.total_cmp(&b.1)) else {
+            return (f64::INFINITY, None);
+        };
+        let bound = exact(&self.objects[first]);
+        let mut best = (f64::INFINITY, None);
+        // (a box's gap may round a hair above the exact distance it bounds: a nanometre's slack)
+        let cut = bound + 1e-9 * (1.0 + bound);
+        for (i, gap) in gaps {
+            if gap > cut && i != first {
+                continue;
+            }
+            let d = if i == first {
+                bound
+            } else {
+                exact(&self.objects[i])
+            };
+            if d < best.0 {
+                best = (d, Some(i));
+            }
+        }
+        best
+    }
+
     /// The exact distance from `link` at `world_from_link` to the nearest scene body it may not
     /// touch, and that body; `(inf, None)` in an empty scene.
     pub fn link_clearance(&self, link: LinkId, world_from_link: &Transform) -> (f64, Option<Body>) {
         let cs = &self.links[link.index()];
-        let mut best = (f64::INFINITY, None);
-        for (i, o) in self.objects.iter().enumerate() {
-            if self.is_held(i) || o.allowed[link.index()] {
-                continue;
-            }
-            for c in cs {
-                let d = dist(world_from_link, c, &o.world_from_object, &o.collider);
-                if d < best.0 {
-                    best = (d, Some(Body::Object(ObjectId::from_index(i))));
-                }
-            }
-        }
+        let (d, i) = self.nearest_object(link, world_from_link);
+        let mut best = (d, i.map(|i| Body::Object(ObjectId::from_index(i))));
         if let Some((h, allowed, _)) = &self.floor {
             if !allowed[link.index()] {
                 if let Some(bb) = aabb_of(world_from_link, cs) {
@@ -530,6 +569,95 @@ mod tests {
             }),
         };
         CollisionWorld::new(&figure, &scene).expect("boxes and capsules have every query")
+    }
+
+    /// The clearance queries culled by bounding boxes give what querying every object gives:
+    /// the same distance and the same nearest object (the first of equally near ones), for
+    /// every link at random poses among 60 random boxes and spheres.
+    #[test]
+    fn culled_clearances_are_the_brute_force_ones() {
+        use rand::{Rng, SeedableRng};
+        let figure = build_human(&BodyParameters {
+            stature_m: 1.75,
+            mass_kg: 75.0,
+            sex: Sex::Male,
+        })
+        .expect("the default human builds");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut objects = Vec::new();
+        for k in 0..60 {
+            let at = [
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(0.0..2.0),
+            ];
+            let size = [
+                rng.random_range(0.02..0.4),
+                rng.random_range(0.02..0.4),
+                rng.random_range(0.02..0.4),
+            ];
+            objects.push(SceneObject::test_box(
+                &format!("b{k}"),
+                size,
+                at,
+                false,
+                0.0,
+            ));
+        }
+        // Two boxes at the same place: a tie, which the first must win.
+        objects.push(SceneObject::test_box(
+            "twin_a",
+            [0.1; 3],
+            [0.4, 0.0, 1.0],
+            false,
+            0.0,
+        ));
+        objects.push(SceneObject::test_box(
+            "twin_b",
+            [0.1; 3],
+            [0.4, 0.0, 1.0],
+            false,
+            0.0,
+        ));
+        let scene = Scene {
+            objects,
+            floor: None,
+        };
+        let w = CollisionWorld::new(&figure, &scene).expect("boxes");
+        for trial in 0..400 {
+            let l = LinkId::from_index(trial % w.links.len());
+            let p = Vec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(0.2..1.8),
+            );
+            let axis = Vec3::new(rng.random(), rng.random(), rng.random::<f64>() + 0.1).normalize();
+            let pose = Transform::from_parts(
+                if trial == 0 {
+                    Vec3::new(0.4, 0.0, 1.3)
+                } else {
+                    p
+                },
+                crate::geometry::Quat::from_axis_angle(axis, rng.random_range(0.0..6.0)),
+            );
+            let mut brute = (f64::INFINITY, None);
+            for (i, o) in w.objects.iter().enumerate() {
+                for c in &w.links[l.index()] {
+                    let d = dist(&pose, c, &o.world_from_object, &o.collider);
+                    if d < brute.0 {
+                        brute = (d, Some(i));
+                    }
+                }
+            }
+            assert_eq!(w.nearest_object(l, &pose), brute, "trial {trial}");
+            assert_eq!(w.link_clearances(l, &pose).0, brute.0);
+        }
+        // At the twins (overlapping both, d = 0): the first in the scene's order, as by brute force.
+        let at_twins = Transform::from_translation(Vec3::new(0.4, 0.0, 1.0));
+        let (d, i) = w.nearest_object(LinkId::from_index(0), &at_twins);
+        assert_eq!(d, 0.0);
+        let twin_b = w.objects.iter().position(|o| o.name == "twin_b");
+        assert_ne!(i, twin_b);
     }
 
     #[test]
