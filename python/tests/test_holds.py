@@ -161,3 +161,16 @@ def test_bad_holds_are_refused_with_what_would_do(tmp_path: Path, body: str, say
     r = run_cli("check", str(task))
     assert r.code == exitcodes.INVALID, r.out + r.err
     assert says in r.out + r.err, r.out + r.err
+
+
+def test_check_gives_the_pelvis_limits_in_metres() -> None:
+    """The free root's shift and height are prismatic: `check --json` gives their limits in
+    metres (`lower_m`, `upper_m`), not as degrees; a joint's stay in degrees."""
+    r = run_cli("check", str(EXAMPLES / "low-reach.toml"), "--json")
+    assert r.code == 0, r.err
+    table = {d["name"]: d for d in json.loads(r.out)["report"]["figure"]["dof_table"]}
+    height = table["pelvis_height"]
+    assert height["lower_deg"] is None and height["upper_m"] == 0.0
+    assert -0.7 < height["lower_m"] < -0.4  # 0.6 of the standing hip height (0.92 m)
+    elbow = table["elbow_r_flexion"]
+    assert elbow["lower_deg"] is not None and "lower_m" not in elbow

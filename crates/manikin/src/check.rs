@@ -44,15 +44,22 @@ pub struct FigureSummary {
     pub allowed_pairs: Vec<[String; 2]>,
 }
 
-/// One DOF.
+/// One DOF: its limits in degrees for a joint's turn, in metres for a prismatic DOF (the
+/// pelvis's own shift and height), the other pair `null`.
 #[derive(Clone, Debug, Serialize)]
 pub struct DofSummary {
     /// Name.
     pub name: String,
-    /// Lower limit (deg).
-    pub lower_deg: f64,
-    /// Upper limit (deg).
-    pub upper_deg: f64,
+    /// Lower limit (deg; `null` for a prismatic DOF).
+    pub lower_deg: Option<f64>,
+    /// Upper limit (deg; `null` for a prismatic DOF).
+    pub upper_deg: Option<f64>,
+    /// Lower limit (m) of a prismatic DOF.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lower_m: Option<f64>,
+    /// Upper limit (m) of a prismatic DOF.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub upper_m: Option<f64>,
 }
 
 /// One scene object.
@@ -555,10 +562,17 @@ fn figure_summary(problem: &Problem) -> FigureSummary {
         dof_table: fig
             .dofs()
             .iter()
-            .map(|d| DofSummary {
-                name: d.name.clone(),
-                lower_deg: d.lower_rad.to_degrees(),
-                upper_deg: d.upper_rad.to_degrees(),
+            .map(|d| {
+                let metres = matches!(d.kind, crate::model::DofKind::Prismatic);
+                let deg = |v: f64| (!metres).then(|| v.to_degrees());
+                let m = |v: f64| metres.then_some(v);
+                DofSummary {
+                    name: d.name.clone(),
+                    lower_deg: deg(d.lower_rad),
+                    upper_deg: deg(d.upper_rad),
+                    lower_m: m(d.lower_rad),
+                    upper_m: m(d.upper_rad),
+                }
             })
             .collect(),
         allowed_pairs: problem
