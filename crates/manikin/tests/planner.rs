@@ -572,3 +572,59 @@ angles_deg = { shoulder_l_flexion = 30.0 }
     }
     assert!(r.motion.is_none());
 }
+
+/// The whole-space fallback (`planner::connect`) on the reach that must duck under a rail: a
+/// path from the start to the goal exactly, every posture of it free (the held feet kept), the
+/// same path from the same seed, and a search held to its work budget.
+#[test]
+fn the_whole_space_search_is_free_repeatable_and_within_its_budget() {
+    use manikin::kinematics::{forward_kinematics, KinematicsData};
+    use manikin::planner::connect::connect;
+    use manikin::planner::SearchFailure;
+
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/duck-under-rail.toml");
+    let task = Task::load(&p, &[]).expect("the rail task");
+    let (problem, settings) = (&task.problem, &task.settings);
+    let none = || None;
+    let (path, stats) = connect(problem, settings, &none);
+    let path = path.expect("a path in the whole space");
+    assert!(stats.dofs > 15 && stats.checks > 0 && path.len() >= 2);
+    assert_eq!(path[0].q, problem.start.q);
+    assert_eq!(path[path.len() - 1].q, problem.goal.q);
+    let fig = &problem.figure;
+    let mut data = KinematicsData::new(fig);
+    let mut lowest = f64::INFINITY;
+    for c in &path {
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        assert!(problem.world().contacts(fig, &data, 0.0).is_empty());
+        for (dp, _) in problem.limb_holds.residuals(&data) {
+            assert!(dp < 1e-3, "a foot left its hold by {dp} m");
+        }
+        lowest = lowest.min(data.world_from_link[fig.root().index()].translation.z);
+    }
+    // It ducks: the pelvis lowers on the way (start and goal stand upright).
+    let start_z = fig
+        .world_from_root_link(&problem.start.root, &problem.start.q)
+        .translation
+        .z;
+    assert!(
+        lowest < start_z - 0.05,
+        "lowest pelvis {lowest}, standing {start_z}"
+    );
+    let (again, _) = connect(problem, settings, &none);
+    assert_eq!(
+        again
+            .expect("the same path")
+            .iter()
+            .map(|c| c.q.clone())
+            .collect::<Vec<_>>(),
+        path.iter().map(|c| c.q.clone()).collect::<Vec<_>>()
+    );
+    let mut tight = settings.clone();
+    tight.max_cells_evaluated = 200;
+    let (spent, st) = connect(problem, &tight, &none);
+    assert_eq!(spent.err(), Some(SearchFailure::OutOfWork { limit: 200 }));
+    assert!(st.checks < 200 + 100, "{} checks", st.checks);
+    let (cancelled, _) = connect(problem, settings, &|| Some(SearchFailure::Cancelled));
+    assert_eq!(cancelled.err(), Some(SearchFailure::Cancelled));
+}
