@@ -141,6 +141,16 @@ def test_set_overrides_keys_and_reports_bad_ones() -> None:
     r = run_cli("check", path, "--set", "scene.obstacles[40].name=x")
     assert r.code == exitcodes.PARSE and "past the end" in r.err
     _assert_clean(r)
+    # A bad value, or an unknown key, an override gave is the override's error, not a line of
+    # the file (the file's line 77 reads 5.0; it has 80 lines).
+    r = run_cli("check", path, "--set", "planner.resolution_deg=abc")
+    assert r.code == exitcodes.PARSE and "--set planner.resolution_deg: invalid type" in r.err, r.err
+    assert "two-apertures.toml:" not in r.err
+    r = run_cli("check", path, "--set", "planner.nope=1")
+    assert r.code == exitcodes.PARSE and "--set planner.nope: unknown field `nope`" in r.err, r.err
+    r = run_cli("check", path, "--set", "planner.resolution_deg=500")
+    assert r.code == exitcodes.INVALID and "(--set planner.resolution_deg)" in r.err, r.err
+    assert "two-apertures.toml:" not in r.err
 
 
 def test_missing_task_file_and_bad_arguments() -> None:

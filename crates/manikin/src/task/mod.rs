@@ -189,8 +189,26 @@ impl Task {
             }
             TaskError::Override { key, message }
         })?;
-        let spec: TaskFile = toml::from_str(&text).map_err(|e| parse_error(&text, file, &e))?;
-        let ctx = Ctx { text: &text, file };
+        let keys: Vec<String> = overrides.iter().map(|(k, _)| k.clone()).collect();
+        let spec: TaskFile = toml::from_str(&text).map_err(|e| {
+            // An error in a value an override gave is the override's, not a line of the file.
+            let at = e.span().map(|s| source::line_col(&text, s.start).0);
+            let given = keys
+                .iter()
+                .find(|k| at.is_some() && source::locate(&text, k).map(|(l, _)| l) == at);
+            match given {
+                Some(k) => TaskError::Override {
+                    key: k.clone(),
+                    message: e.message().trim().to_string(),
+                },
+                None => parse_error(&text, file, &e),
+            }
+        })?;
+        let ctx = Ctx {
+            text: &text,
+            file,
+            overridden: &keys,
+        };
         resolve(&ctx, spec, base_dir, default_name)
     }
 }

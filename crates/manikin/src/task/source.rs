@@ -40,7 +40,17 @@ pub fn parse_path(path: &str) -> Vec<Seg> {
     out
 }
 
-/// 1-based line and column of a byte offset.
+/// The override of `overridden` that gives `key` (the key itself, or a table or list it is in).
+pub fn overriding<'a>(overridden: &'a [String], key: &str) -> Option<&'a str> {
+    overridden.iter().map(String::as_str).find(|o| {
+        key == *o
+            || key
+                .strip_prefix(*o)
+                .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+    })
+}
+
+/// The 1-based line and column of byte `offset` in `text`.
 pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let before = &text[..offset];

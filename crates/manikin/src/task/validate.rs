@@ -20,6 +20,9 @@ pub(super) struct Ctx<'a> {
     pub(super) text: &'a str,
     /// The file name, for messages.
     pub(super) file: &'a str,
+    /// The keys the `--set` overrides gave: a value there came from the command line, not from
+    /// a line of the file.
+    pub(super) overridden: &'a [String],
 }
 
 impl Ctx<'_> {
@@ -31,8 +34,12 @@ impl Ctx<'_> {
             message: message.into(),
         }
     }
-    /// Where `key` is in the file, as `:line:column`.
+    /// Where `key` is in the file, as `:line:column`, or ` (--set KEY)` where an override gave
+    /// it (or the table or list it is in).
     pub(super) fn loc(&self, key: &str) -> String {
+        if let Some(o) = source::overriding(self.overridden, key) {
+            return format!(" (--set {o})");
+        }
         source::locate(self.text, key).map_or(String::new(), |(l, c)| format!(":{l}:{c}"))
     }
     pub(super) fn finite(&self, key: &str, v: f64) -> Result<f64, TaskError> {
