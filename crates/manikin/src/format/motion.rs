@@ -272,7 +272,7 @@ fn holds_of<'a>(problem: &'a Problem, result: &'a PlanResult) -> Vec<HoldEntry<'
             let h = s.hold;
             let drift = motion.map(|m| {
                 let mut data = crate::kinematics::KinematicsData::new(fig);
-                let one = crate::holds::Holds::new(fig, vec![h.clone()]).ok();
+
                 m.frames
                     .get(s.frames[0]..=s.frames[1])
                     .unwrap_or(&[])
@@ -284,8 +284,7 @@ fn holds_of<'a>(problem: &'a Problem, result: &'a PlanResult) -> Vec<HoldEntry<'
                             &c.q,
                             &mut data,
                         );
-                        one.as_ref()
-                            .map_or(0.0, |o| o.residuals(&data).first().map_or(0.0, |r| r.0))
+                        crate::holds::residual(h, &data).0
                     })
                     .fold(0.0f64, f64::max)
             });

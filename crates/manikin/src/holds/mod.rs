@@ -406,7 +406,7 @@ fn cache_key(
 }
 
 /// `(position, orientation)` residual of a hold in `data`.
-fn residual(h: &Hold, data: &KinematicsData) -> (f64, f64) {
+pub fn residual(h: &Hold, data: &KinematicsData) -> (f64, f64) {
     let dp = (h.at - data.world_point(h.link, h.point_local)).length();
     let dr = h.rotation.map_or(0.0, |goal| {
         turn_to(goal, data.world_from_link[h.link.index()].rotation).length()

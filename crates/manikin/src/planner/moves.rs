@@ -176,25 +176,21 @@ fn join(figure: &Figure, mut before: Motion, mut next: Motion, span: MoveSpan) -
     let offset =
         before.times_s.last().copied().unwrap_or(0.0) + if meets { 0.0 } else { next.frame_time_s };
     let n = next.frames.len();
-    before.frames.extend(next.frames.into_iter().skip(skip));
-    before
-        .times_s
-        .extend(next.times_s.iter().skip(skip).map(|t| t + offset));
-    before
-        .clearance_m
-        .extend(next.clearance_m.into_iter().skip(skip));
-    before
-        .obstacle_clearance_m
-        .extend(next.obstacle_clearance_m.into_iter().skip(skip));
-    before
-        .floor_clearance_m
-        .extend(next.floor_clearance_m.into_iter().skip(skip));
-    before
-        .torque_nm
-        .extend(next.torque_nm.into_iter().skip(skip));
-    before
-        .utilization
-        .extend(next.utilization.into_iter().skip(skip));
+    fn append<T>(to: &mut Vec<T>, from: Vec<T>, skip: usize) {
+        to.extend(from.into_iter().skip(skip));
+    }
+    append(&mut before.frames, next.frames, skip);
+    let times = next.times_s.iter().map(|t| t + offset).collect();
+    append(&mut before.times_s, times, skip);
+    append(&mut before.clearance_m, next.clearance_m, skip);
+    append(
+        &mut before.obstacle_clearance_m,
+        next.obstacle_clearance_m,
+        skip,
+    );
+    append(&mut before.floor_clearance_m, next.floor_clearance_m, skip);
+    append(&mut before.torque_nm, next.torque_nm, skip);
+    append(&mut before.utilization, next.utilization, skip);
     if before.first_contact.is_none() {
         before.first_contact = next
             .first_contact

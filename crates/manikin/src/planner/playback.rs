@@ -45,10 +45,35 @@ pub fn play(
     top: usize,
     stats: &mut PlanStats,
 ) -> Motion {
+    played(problem, settings, stats, |p, c| chain.evaluate(top, p, c))
+}
+
+/// [`play`] for a path given as configurations (the full-space fallback's, [`super::connect`]):
+/// frames along its polyline by arc length, split where they step too far, verified and
+/// measured.
+pub fn play_path(
+    problem: &Problem,
+    settings: &Settings,
+    path: &[Config],
+    stats: &mut PlanStats,
+) -> Motion {
+    let line = super::refine::ArcPath::new(path);
+    let length = line.length();
+    played(problem, settings, stats, |p, c| *c = line.at(p * length))
+}
+
+/// The frames of a path (`evaluate(p, cfg)` sets `cfg` to it at parameter `p` in [0, 1], from
+/// the start), the held limbs closed in each, verified, measured and timed.
+fn played(
+    problem: &Problem,
+    settings: &Settings,
+    stats: &mut PlanStats,
+    evaluate: impl Fn(f64, &mut Config),
+) -> Motion {
     let fig = &problem.figure;
     let frames = frames_of(
         |p, c| {
-            chain.evaluate(top, p, c);
+            evaluate(p, c);
             // The held limbs follow (a frame where a hold breaks is found by the caller's
             // closing of the frames, which names it).
             let _ = problem
@@ -60,48 +85,6 @@ pub fn play(
     );
     let v = verify(problem, &frames);
     // Each sample checks every link (against the scene and the other links).
-    stats.collision_checks += problem.figure.links().len() as u64 * v.samples;
-    let (duration, times_s) = times_of(&frames);
-    v.into_motion(frames, times_s, duration)
-}
-
-/// [`play`] for a path given as configurations (the full-space fallback's, [`super::connect`]):
-/// frames along its polyline, uniform in its length (in frame steps) and split where they step
-/// too far, the held limbs closed, verified and measured.
-pub fn play_path(
-    problem: &Problem,
-    settings: &Settings,
-    path: &[Config],
-    stats: &mut PlanStats,
-) -> Motion {
-    let fig = &problem.figure;
-    let mut cum = vec![0.0];
-    for w in path.windows(2) {
-        cum.push(cum[cum.len() - 1] + FRAME_STEP.steps(&w[0], &w[1]).max(1e-12));
-    }
-    let total = cum[cum.len() - 1];
-    let frames = frames_of(
-        |p, c| {
-            let at = p * total;
-            let k = cum
-                .partition_point(|x| *x <= at)
-                .clamp(1, path.len().max(2) - 1);
-            let (a, b) = (&path[k - 1], &path[k.min(path.len() - 1)]);
-            let span = cum[k.min(cum.len() - 1)] - cum[k - 1];
-            let s = if span > 0.0 {
-                ((at - cum[k - 1]) / span).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            c.set_between(a, b, s);
-            let _ = problem
-                .limb_holds
-                .close_frames(fig, std::slice::from_mut(c));
-        },
-        &problem.start,
-        settings.playback_frames,
-    );
-    let v = verify(problem, &frames);
     stats.collision_checks += problem.figure.links().len() as u64 * v.samples;
     let (duration, times_s) = times_of(&frames);
     v.into_motion(frames, times_s, duration)
