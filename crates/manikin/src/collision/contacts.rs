@@ -48,8 +48,9 @@ impl CollisionWorld {
             let pose = data.world_from_link[h.link.index()] * h.link_from_object;
             let o = &self.objects[h.object.index()];
             let cs = std::slice::from_ref(&o.collider);
+            let ob = std::slice::from_ref(&self.object_bounds[h.object.index()]);
             if let Some(b) =
-                self.shapes_hit_scene(cs, &pose, None, Some(h.object.index()), margin, 0.0)
+                self.shapes_hit_scene(cs, ob, &pose, None, Some(h.object.index()), margin, 0.0)
             {
                 out.push(Contact {
                     a: Body::Object(h.object),

@@ -17,6 +17,7 @@
 //! bodies), so no query answers "no contact" for want of an algorithm.
 
 pub mod allowed;
+mod bound;
 pub mod clear;
 mod contacts;
 mod pair;
@@ -30,6 +31,7 @@ use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d_f64::shape::{HalfSpace, SharedShape};
 use serde::Serialize;
 
+use bound::{apart, culling_box, Bound};
 use pair::{aabb_of, bounding_sphere, dist, hit, missing_query, shape_kind, world};
 
 use crate::geometry::{Collider, GeometryError, Shape, Transform, Vec3};
@@ -118,6 +120,10 @@ pub struct CollisionWorld {
     /// The floor: its height, which links may touch it, and its half-space at that height.
     floor: Option<(f64, Vec<bool>, Collider)>,
     links: Vec<Vec<Collider>>,
+    /// Per link, the cheap bounds of each of its colliders (the pre-checks of [`bound`]).
+    link_bounds: Vec<Vec<Bound>>,
+    /// Per object, the cheap bounds of its collider, in the object's frame.
+    object_bounds: Vec<Bound>,
     /// Per link, a sphere (centre in the link frame, radius) holding all its shapes: the cheap
     /// first test of link pairs.
     link_spheres: Vec<(Vec3, f64)>,
@@ -198,12 +204,19 @@ impl CollisionWorld {
             (f.height_m, allow(&f.allowed_links), half)
         });
         let link_spheres = links.iter().map(|c| bounding_sphere(c)).collect();
+        let link_bounds = links
+            .iter()
+            .map(|cs| cs.iter().map(Bound::of).collect())
+            .collect();
+        let object_bounds = objects.iter().map(|o| Bound::of(&o.collider)).collect();
         let world = CollisionWorld {
             objects,
             boxes,
             bvh,
             floor,
             links,
+            link_bounds,
+            object_bounds,
             link_spheres,
             link_names: figure.links().iter().map(|l| l.name.clone()).collect(),
             held: Vec::new(),
@@ -300,16 +313,18 @@ impl CollisionWorld {
 
     /// The first scene body (object or floor) that colliders `colliders` at `pose` come closer
     /// to than `margin`; `link` selects which objects the shapes may touch (`None`: none may).
+    #[allow(clippy::too_many_arguments)]
     fn shapes_hit_scene(
         &self,
         colliders: &[Collider],
+        bounds: &[Bound],
         pose: &Transform,
         link: Option<LinkId>,
         skip_object: Option<usize>,
         margin: f64,
         room: f64,
     ) -> Option<Body> {
-        let aabb = aabb_of(pose, colliders)?.loosened((margin + room).max(0.0));
+        let aabb = culling_box(pose, bounds)?.loosened((margin + room).max(0.0));
         if let Some((h, allowed, floor)) = &self.floor {
             let ok = link.is_some_and(|l| allowed[l.index()]);
             if !ok
@@ -330,10 +345,11 @@ impl CollisionWorld {
             {
                 continue;
             }
-            if colliders
-                .iter()
-                .any(|c| hit(pose, c, &o.world_from_object, &o.collider, margin + room))
-            {
+            let ob = &self.object_bounds[i];
+            if colliders.iter().zip(bounds).any(|(c, b)| {
+                !apart(pose, b, &o.world_from_object, ob, margin + room)
+                    && hit(pose, c, &o.world_from_object, &o.collider, margin + room)
+            }) {
                 return Some(Body::Object(ObjectId::from_index(i)));
             }
         }
@@ -361,6 +377,7 @@ impl CollisionWorld {
     ) -> Option<Body> {
         self.shapes_hit_scene(
             &self.links[link.index()],
+            &self.link_bounds[link.index()],
             world_from_link,
             Some(link),
             None,
@@ -384,14 +401,18 @@ impl CollisionWorld {
         if (pa.transform_point(sa) - pb.transform_point(sb)).length() > ra + rb + margin.max(0.0) {
             return false;
         }
-        let (Some(ba), Some(bb)) = (aabb_of(pa, ca), aabb_of(pb, cb)) else {
+        let (bnd_a, bnd_b) = (&self.link_bounds[a.index()], &self.link_bounds[b.index()]);
+        let (Some(ba), Some(bb)) = (culling_box(pa, bnd_a), culling_box(pb, bnd_b)) else {
             return false;
         };
         if !ba.loosened(margin.max(0.0)).intersects(&bb) {
             return false;
         }
-        ca.iter()
-            .any(|x| cb.iter().any(|y| hit(pa, x, pb, y, margin)))
+        ca.iter().zip(bnd_a).any(|(x, xb)| {
+            cb.iter()
+                .zip(bnd_b)
+                .any(|(y, yb)| !apart(pa, xb, pb, yb, margin) && hit(pa, x, pb, y, margin))
+        })
     }
 
     /// The exact distances from `link` at `world_from_link` to the nearest scene object and to
@@ -423,7 +444,7 @@ impl CollisionWorld {
                 .fold(f64::INFINITY, f64::min)
         };
         let candidates = |i: &usize| !self.is_held(*i) && !self.objects[*i].allowed[link.index()];
-        let Some(lb) = aabb_of(world_from_link, cs) else {
+        let Some(lb) = culling_box(world_from_link, &self.link_bounds[link.index()]) else {
             return (f64::INFINITY, None);
         };
         let gaps: Vec<(usize, f64)> = (0..self.objects.len())
@@ -478,6 +499,7 @@ impl CollisionWorld {
         let o = &self.objects[h.object.index()];
         self.shapes_hit_scene(
             std::slice::from_ref(&o.collider),
+            std::slice::from_ref(&self.object_bounds[h.object.index()]),
             pose,
             None,
             Some(h.object.index()),
@@ -502,9 +524,18 @@ impl CollisionWorld {
         let pose = self.held_pose(h, data);
         let o = &self.objects[h.object.index()];
         let cs = std::slice::from_ref(&o.collider);
+        let ob = &self.object_bounds[h.object.index()];
         if with_scene
             && self
-                .shapes_hit_scene(cs, &pose, None, Some(h.object.index()), margin, 0.0)
+                .shapes_hit_scene(
+                    cs,
+                    std::slice::from_ref(ob),
+                    &pose,
+                    None,
+                    Some(h.object.index()),
+                    margin,
+                    0.0,
+                )
                 .is_some()
         {
             return true;
@@ -516,7 +547,10 @@ impl CollisionWorld {
             let lp = &data.world_from_link[l.index()];
             if self.links[l.index()]
                 .iter()
-                .any(|c| hit(lp, c, &pose, &o.collider, margin))
+                .zip(&self.link_bounds[l.index()])
+                .any(|(c, cb)| {
+                    !apart(lp, cb, &pose, ob, margin) && hit(lp, c, &pose, &o.collider, margin)
+                })
             {
                 return true;
             }
@@ -658,6 +692,77 @@ mod tests {
         assert_eq!(d, 0.0);
         let twin_b = w.objects.iter().position(|o| o.name == "twin_b");
         assert_ne!(i, twin_b);
+    }
+
+    /// The culled queries (one sphere per link, owner-frame boxes, the BVH, the plane
+    /// pre-checks) decide every pair as the exact query of every collider pair does: self
+    /// collisions and scene hits of the human in random postures (the torso's hulls against the
+    /// arms' capsules among them) beside random boxes, at margins 0, 1 cm and 5 cm.
+    #[test]
+    fn culled_hits_are_the_exact_ones() {
+        use rand::{Rng, SeedableRng};
+        let figure = build_human(&BodyParameters {
+            stature_m: 1.75,
+            mass_kg: 75.0,
+            sex: Sex::Male,
+        })
+        .expect("the default human builds");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let objects = (0..25)
+            .map(|k| {
+                let at = [
+                    rng.random_range(-0.8..0.8),
+                    rng.random_range(-0.8..0.8),
+                    rng.random_range(0.0..1.9),
+                ];
+                let size = [
+                    rng.random_range(0.02..0.3),
+                    rng.random_range(0.02..0.3),
+                    rng.random_range(0.02..0.3),
+                ];
+                SceneObject::test_box(&format!("b{k}"), size, at, false, 0.0)
+            })
+            .collect();
+        let scene = Scene {
+            objects,
+            floor: None,
+        };
+        let w = CollisionWorld::new(&figure, &scene).expect("boxes");
+        let mut data = KinematicsData::new(&figure);
+        let root = figure.standing_root(0.0, 0.0, 0.0).transform();
+        let n = figure.links().len();
+        let (mut self_hits, mut scene_hits, mut pairs) = (0, 0, 0);
+        for trial in 0..300 {
+            let q: Vec<f64> = figure
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower_rad..=d.upper_rad))
+                .collect();
+            crate::kinematics::forward_kinematics(&figure, &root, &q, &mut data);
+            let margin = [0.0, 0.01, 0.05][trial % 3];
+            for i in 0..n {
+                let (a, pa) = (LinkId::from_index(i), data.world_from_link[i]);
+                for j in i + 1..n {
+                    let (b, pb) = (LinkId::from_index(j), data.world_from_link[j]);
+                    let exact = w.links[i]
+                        .iter()
+                        .any(|x| w.links[j].iter().any(|y| hit(&pa, x, &pb, y, margin)));
+                    assert_eq!(w.links_hit(a, &pa, b, &pb, margin), exact, "{i} {j}");
+                    pairs += 1;
+                    self_hits += exact as usize;
+                }
+                let exact = w.objects.iter().any(|o| {
+                    w.links[i]
+                        .iter()
+                        .any(|c| hit(&pa, c, &o.world_from_object, &o.collider, margin))
+                });
+                assert_eq!(w.link_hits_scene(a, &pa, margin).is_some(), exact, "{i}");
+                scene_hits += exact as usize;
+            }
+        }
+        // Both outcomes occur often: the comparison is not of misses only.
+        assert!(self_hits > 100 && self_hits < pairs / 2, "{self_hits} of {pairs}");
+        assert!(scene_hits > 100, "{scene_hits}");
     }
 
     #[test]

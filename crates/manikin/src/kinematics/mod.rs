@@ -27,6 +27,31 @@ pub struct KinematicsData {
     pub dof_origin: Vec<Vec3>,
     /// World direction of every DOF's axis, as the DOF turns (index with [`DofId::index`]).
     pub dof_axis: Vec<Vec3>,
+    /// What each joint's results above were computed from and came to: see [`JointMemo`].
+    memo: Vec<JointMemo>,
+    /// The DOF values the joints' results were computed from (index with [`DofId::index`]).
+    memo_q: Vec<f64>,
+}
+
+/// One joint's last evaluation: its parent link's pose then, and the pose it gave its child.
+/// A joint whose parent pose and DOF values are bit for bit those of its last evaluation has
+/// the same results (they are a pure function of them), so [`forward_kinematics`] keeps them
+/// instead of recomputing: after a change of a few DOFs only their subtrees are recomputed,
+/// and the poses are exactly those of a whole pass.
+#[derive(Clone, Debug)]
+struct JointMemo {
+    /// `None` until the joint is first evaluated.
+    parent: Option<Transform>,
+    child: Transform,
+}
+
+fn same_pose(a: &Transform, b: &Transform) -> bool {
+    let (ta, tb) = (a.translation, b.translation);
+    let (ra, rb) = (a.rotation, b.rotation);
+    [ta.x, ta.y, ta.z, ra.x, ra.y, ra.z, ra.w]
+        .iter()
+        .zip([tb.x, tb.y, tb.z, rb.x, rb.y, rb.z, rb.w])
+        .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 impl KinematicsData {
@@ -37,6 +62,14 @@ impl KinematicsData {
             joint_origin: vec![Vec3::ZERO; figure.joints().len()],
             dof_origin: vec![Vec3::ZERO; figure.dof_count()],
             dof_axis: vec![Vec3::ZERO; figure.dof_count()],
+            memo: vec![
+                JointMemo {
+                    parent: None,
+                    child: Transform::IDENTITY,
+                };
+                figure.joints().len()
+            ],
+            memo_q: vec![0.0; figure.dof_count()],
         }
     }
 
@@ -49,6 +82,10 @@ impl KinematicsData {
 /// Computes every link's pose for root pose `world_from_root` and joint angles `q` (rad, one per
 /// DOF; m for a free root's prismatic DOFs). Allocation-free. A free root's joint comes first
 /// and moves the root link itself (its parent and child are the root).
+///
+/// Incremental: a joint whose parent pose and DOF values are bit for bit those it was last
+/// evaluated with in `data` keeps its results (see `JointMemo`), so a pass after a change of
+/// a few DOFs recomputes only the subtrees they move, with results identical to a whole pass.
 pub fn forward_kinematics(
     figure: &Figure,
     world_from_root: &Transform,
@@ -57,7 +94,23 @@ pub fn forward_kinematics(
 ) {
     debug_assert_eq!(q.len(), figure.dof_count());
     data.world_from_link[0] = *world_from_root;
-    update_joints(figure, figure.joint_ids(), q, data);
+    for &j in figure.joint_ids() {
+        let joint = figure.joint(j);
+        let memo = &data.memo[j.index()];
+        let unchanged = memo
+            .parent
+            .is_some_and(|p| same_pose(&p, &data.world_from_link[joint.parent.index()]))
+            && joint
+                .dofs
+                .iter()
+                .all(|d| q[d.index()].to_bits() == data.memo_q[d.index()].to_bits());
+        if unchanged {
+            // (a free root's joint writes the pose it reads: its output is restored)
+            data.world_from_link[joint.child.index()] = memo.child;
+        } else {
+            update_joint(figure, j, q, data);
+        }
+    }
 }
 
 /// Recomputes the poses of `joints`' children (and their DOF axes) from their parents' poses
@@ -71,23 +124,34 @@ pub fn update_joints(
     data: &mut KinematicsData,
 ) {
     for &j in joints {
-        let joint = figure.joint(j);
-        let parent = data.world_from_link[joint.parent.index()];
-        let mut t = parent * Transform::from_translation(joint.origin_m);
-        data.joint_origin[j.index()] = t.translation;
-        for &d in &joint.dofs {
-            let dof = figure.dof(d);
-            data.dof_axis[d.index()] = t.rotation * dof.axis;
-            data.dof_origin[d.index()] = t.translation;
-            t *= match dof.kind {
-                DofKind::Revolute => {
-                    Transform::from_rotation(Quat::from_axis_angle(dof.axis, q[d.index()]))
-                }
-                DofKind::Prismatic => Transform::from_translation(dof.axis * q[d.index()]),
-            };
-        }
-        data.world_from_link[joint.child.index()] = t;
+        update_joint(figure, j, q, data);
     }
+}
+
+/// Evaluates joint `j` from its parent's pose in `data` and its DOF values in `q`, and notes
+/// what it was evaluated from.
+fn update_joint(figure: &Figure, j: crate::ids::JointId, q: &[f64], data: &mut KinematicsData) {
+    let joint = figure.joint(j);
+    let parent = data.world_from_link[joint.parent.index()];
+    let mut t = parent * Transform::from_translation(joint.origin_m);
+    data.joint_origin[j.index()] = t.translation;
+    for &d in &joint.dofs {
+        let dof = figure.dof(d);
+        data.dof_axis[d.index()] = t.rotation * dof.axis;
+        data.dof_origin[d.index()] = t.translation;
+        data.memo_q[d.index()] = q[d.index()];
+        t *= match dof.kind {
+            DofKind::Revolute => {
+                Transform::from_rotation(Quat::from_axis_angle(dof.axis, q[d.index()]))
+            }
+            DofKind::Prismatic => Transform::from_translation(dof.axis * q[d.index()]),
+        };
+    }
+    data.world_from_link[joint.child.index()] = t;
+    data.memo[j.index()] = JointMemo {
+        parent: Some(parent),
+        child: t,
+    };
 }
 
 /// The translational Jacobian of a point fixed to `link` (world position `point`): column `d` is
@@ -201,6 +265,65 @@ mod tests {
         // fixed, it stays where the root pose puts it
         let fixed = fig.with_dofs_fixed(fig.root_dofs(), 0.0);
         assert!((root_distance(&fixed, &root, ahead) - 1.0).abs() < 1e-12);
+    }
+
+    /// Passes that reuse the results of unchanged joints give, bit for bit, the results of a
+    /// pass in a fresh workspace: after changes of one DOF, of a few, of the root pose, of
+    /// nothing, and after a subtree was recomputed on its own (`update_joints`).
+    #[test]
+    fn incremental_passes_equal_whole_passes() {
+        use rand::{Rng, SeedableRng};
+        let fig = build_human(&BodyParameters::default()).expect("human");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let n = fig.dof_count();
+        let mut q = vec![0.0; n];
+        let mut root = fig.standing_root(0.0, 0.0, 0.0).transform();
+        let mut data = KinematicsData::new(&fig);
+        let bits = |d: &KinematicsData| {
+            let mut v: Vec<u64> = Vec::new();
+            for t in &d.world_from_link {
+                let (p, r) = (t.translation, t.rotation);
+                v.extend([p.x, p.y, p.z, r.x, r.y, r.z, r.w].map(f64::to_bits));
+            }
+            for p in d
+                .joint_origin
+                .iter()
+                .chain(&d.dof_origin)
+                .chain(&d.dof_axis)
+            {
+                v.extend([p.x, p.y, p.z].map(f64::to_bits));
+            }
+            v
+        };
+        for step in 0..300 {
+            match step % 5 {
+                0 => q[rng.random_range(0..n)] = rng.random_range(-1.0..1.0),
+                1 => {
+                    for _ in 0..4 {
+                        q[rng.random_range(0..n)] = rng.random_range(-1.0..1.0);
+                    }
+                }
+                2 => {
+                    root = Transform::from_parts(
+                        Vec3::new(rng.random(), rng.random(), 1.0),
+                        Quat::from_rotation_z(rng.random_range(-3.0..3.0)),
+                    )
+                }
+                3 => {
+                    // A subtree recomputed alone, as the holds' closure does, then a pass.
+                    let j = fig.joint_ids()[rng.random_range(1..fig.joints().len())];
+                    for d in &fig.joint(j).dofs {
+                        q[d.index()] = rng.random_range(-1.0..1.0);
+                    }
+                    update_joints(&fig, &[j], &q, &mut data);
+                }
+                _ => {}
+            }
+            forward_kinematics(&fig, &root, &q, &mut data);
+            let mut fresh = KinematicsData::new(&fig);
+            forward_kinematics(&fig, &root, &q, &mut fresh);
+            assert_eq!(bits(&data), bits(&fresh), "step {step}");
+        }
     }
 
     #[test]
