@@ -74,3 +74,51 @@ fn feet_may_touch_the_floor_and_nothing_else_may() {
     let low = Transform::from_translation(Vec3::new(0.0, 0.5, 0.05));
     assert_eq!(world.link_hits_scene(hand, &low, 0.0), Some(Body::Floor));
 }
+
+/// A posture's validity check stops at its first contact and says what the full contact list
+/// says; its clearance, from exact distances, agrees with the hit test on both sides of it:
+/// on the shelf lift with a box held in each hand, at postures between start and goal with
+/// random joint noise.
+#[test]
+fn posture_hits_and_clearance_agree_with_the_contacts() {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/shelf-lift.toml");
+    let t = Task::load(&p, &[]).expect("example");
+    let (fig, world) = (&t.problem.figure, t.problem.world());
+    assert!(!world.held().is_empty(), "the lift holds its boxes");
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut data = KinematicsData::new(fig);
+    let (mut touching, mut clear) = (0, 0);
+    for k in 0..300 {
+        let mut c = t
+            .problem
+            .start
+            .interpolate(&t.problem.goal, k as f64 / 299.0);
+        for (q, d) in c.q.iter_mut().zip(fig.dofs()) {
+            *q = (*q + rng.random_range(-0.08..0.08)).clamp(d.lower_rad, d.upper_rad);
+        }
+        forward_kinematics(fig, &c.root.transform(), &c.q, &mut data);
+        for margin in [0.0, 0.01] {
+            let hits = world.posture_hits(fig, &data, margin);
+            assert_eq!(hits, !world.contacts(fig, &data, margin).is_empty(), "{k}");
+        }
+        let d = world.posture_clearance(fig, &data);
+        if d > 1e-6 {
+            clear += 1;
+            assert!(
+                !world.posture_hits(fig, &data, d * 0.999),
+                "{k}: clearance {d}"
+            );
+            assert!(
+                world.posture_hits(fig, &data, d * 1.001 + 1e-9),
+                "{k}: clearance {d}"
+            );
+        } else {
+            touching += 1;
+            assert!(world.posture_hits(fig, &data, 1e-6), "{k}");
+        }
+    }
+    assert!(
+        touching > 20 && clear > 20,
+        "{touching} touching, {clear} clear"
+    );
+}

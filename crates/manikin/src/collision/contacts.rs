@@ -82,6 +82,101 @@ impl CollisionWorld {
         out
     }
 
+    /// Whether the posture in `data` has a contact closer than `margin`: whether
+    /// [`CollisionWorld::contacts`] would find one, by the same rule, stopping at the first
+    /// (the validity check of a posture, as samplers and the batch API ask it).
+    pub fn posture_hits(&self, figure: &Figure, data: &KinematicsData, margin: f64) -> bool {
+        let n = figure.links().len();
+        for i in 0..n {
+            let (l, p) = (LinkId::from_index(i), &data.world_from_link[i]);
+            if self.link_hits_scene(l, p, margin).is_some() {
+                return true;
+            }
+            for j in i + 1..n {
+                let m = LinkId::from_index(j);
+                if !self.allowed.allows(l, m)
+                    && self.links_hit(l, p, m, &data.world_from_link[j], margin)
+                {
+                    return true;
+                }
+            }
+        }
+        self.held.iter().any(|h| {
+            let pose = data.world_from_link[h.link.index()] * h.link_from_object;
+            let links = (0..n)
+                .filter(|i| *i != h.link.index())
+                .map(LinkId::from_index);
+            self.held_hits_scene_at(h, &pose, margin)
+                || links.into_iter().any(|l| {
+                    let o = &self.objects[h.object.index()];
+                    self.links[l.index()].iter().any(|c| {
+                        hit(
+                            &data.world_from_link[l.index()],
+                            c,
+                            &pose,
+                            &o.collider,
+                            margin,
+                        )
+                    })
+                })
+        })
+    }
+
+    /// The clearance of the posture in `data`: the least exact distance between two bodies
+    /// that may not touch (a link and the scene or the floor it may not touch, two links not
+    /// allowed to touch, a held object and the scene or a link other than its holder); 0 where
+    /// two touch or overlap, `inf` with nothing to meet.
+    pub fn posture_clearance(&self, figure: &Figure, data: &KinematicsData) -> f64 {
+        let n = figure.links().len();
+        let mut best = f64::INFINITY;
+        for i in 0..n {
+            let (l, p) = (LinkId::from_index(i), &data.world_from_link[i]);
+            best = best.min(self.link_clearance(l, p).0);
+            for j in i + 1..n {
+                let m = LinkId::from_index(j);
+                if self.allowed.allows(l, m) {
+                    continue;
+                }
+                let pm = &data.world_from_link[j];
+                // Pairs whose bounding spheres are farther apart than the best so far are not
+                // queried: their distance is at least the spheres' gap.
+                let ((sa, ra), (sb, rb)) = (self.link_spheres[i], self.link_spheres[j]);
+                if (p.transform_point(sa) - pm.transform_point(sb)).length() - ra - rb >= best {
+                    continue;
+                }
+                for x in &self.links[i] {
+                    for y in &self.links[j] {
+                        best = best.min(dist(p, x, pm, y));
+                    }
+                }
+            }
+        }
+        for h in &self.held {
+            let pose = data.world_from_link[h.link.index()] * h.link_from_object;
+            let o = &self.objects[h.object.index()];
+            for (k, other) in self.objects.iter().enumerate() {
+                if k != h.object.index() && !self.is_held(k) {
+                    best = best.min(dist(
+                        &pose,
+                        &o.collider,
+                        &other.world_from_object,
+                        &other.collider,
+                    ));
+                }
+            }
+            let cs = std::slice::from_ref(&o.collider);
+            if self.floor.is_some() {
+                best = best.min(self.body_distance(cs, &pose, Body::Floor));
+            }
+            for i in (0..n).filter(|i| *i != h.link.index()) {
+                for c in &self.links[i] {
+                    best = best.min(dist(&data.world_from_link[i], c, &pose, &o.collider));
+                }
+            }
+        }
+        best.max(0.0)
+    }
+
     fn body_distance(&self, cs: &[Collider], pose: &Transform, b: Body) -> f64 {
         match b {
             Body::Object(o) => {

@@ -761,7 +761,10 @@ mod tests {
             }
         }
         // Both outcomes occur often: the comparison is not of misses only.
-        assert!(self_hits > 100 && self_hits < pairs / 2, "{self_hits} of {pairs}");
+        assert!(
+            self_hits > 100 && self_hits < pairs / 2,
+            "{self_hits} of {pairs}"
+        );
         assert!(scene_hits > 100, "{scene_hits}");
     }
 

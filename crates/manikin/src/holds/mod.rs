@@ -26,7 +26,9 @@ use thiserror::Error;
 use crate::cspace::Config;
 use crate::geometry::{Quat, Transform, Vec3};
 use crate::ids::{DofId, JointId, LinkId};
-use crate::kinematics::{forward_kinematics, update_joints, KinematicsData};
+use crate::kinematics::{
+    forward_kinematics, forward_kinematics_except, update_joints, KinematicsData,
+};
 use crate::model::{DofKind, Figure};
 
 /// Position residual at which a hold counts as kept (m).
@@ -203,6 +205,12 @@ pub struct Holds {
     pub holds: Vec<Hold>,
     /// For each DOF, whether a hold solves it.
     held: Vec<bool>,
+    /// The joints of every held limb.
+    limb_joints: Vec<JointId>,
+    /// Whether a held limb hangs from another (its first joint's parent link moves with the
+    /// other's joints): then each limb's cache key is read after the limbs before it are
+    /// closed.
+    nested: bool,
 }
 
 impl Holds {
@@ -226,7 +234,23 @@ impl Holds {
                 held[d.index()] = true;
             }
         }
-        Ok(Holds { holds, held })
+        let limb_joints: Vec<JointId> = holds
+            .iter()
+            .flat_map(|h| h.joints.iter().copied())
+            .collect();
+        let nested = holds.iter().any(|h| {
+            let parent = figure.joint(figure.dof(h.limb[0]).joint).parent;
+            holds
+                .iter()
+                .flat_map(|g| &g.limb)
+                .any(|d| figure.dof_moves_link(*d, parent))
+        });
+        Ok(Holds {
+            holds,
+            held,
+            limb_joints,
+            nested,
+        })
     }
 
     /// No holds.
@@ -234,6 +258,8 @@ impl Holds {
         Holds {
             holds: Vec::new(),
             held: vec![false; figure.dof_count()],
+            limb_joints: Vec::new(),
+            nested: false,
         }
     }
 
@@ -282,10 +308,15 @@ impl Holds {
         data: &mut KinematicsData,
         cache: &mut HoldCache,
     ) -> bool {
-        forward_kinematics(figure, world_from_root, q, data);
+        // The held limbs are evaluated below, once: from the closure a hit in the cache gives,
+        // else from their values in `q` before they are closed.
         if cache.entries.is_empty() {
             cache.entries = vec![None; HOLD_CACHE_ENTRIES];
         }
+        if self.nested {
+            return self.close_cached_nested(figure, world_from_root, q, data, cache);
+        }
+        forward_kinematics_except(figure, world_from_root, q, data, &self.limb_joints);
         let mut ok = true;
         for (i, h) in self.holds.iter().enumerate() {
             let key = cache_key(figure, h, q, data);
@@ -297,7 +328,51 @@ impl Holds {
                 for (k, d) in h.limb.iter().enumerate() {
                     q[d.index()] = e.out[k];
                 }
-                update_joints(figure, &h.joints, q, data);
+                // evaluated by the last pass below (not at all if the limb has not changed)
+                ok &= e.kept;
+                continue;
+            }
+            update_joints(figure, &h.joints, q, data);
+            let kept = close_one(figure, h, q, data).is_ok();
+            ok &= kept;
+            let mut out = [0.0; MAX_LIMB_DOFS];
+            for (k, d) in h.limb.iter().enumerate() {
+                out[k] = q[d.index()];
+            }
+            cache.entries[slot] = Some(CacheEntry {
+                hold: i,
+                key,
+                out,
+                kept,
+            });
+        }
+        // (anything below a held limb that is not one of its joints follows it)
+        forward_kinematics(figure, world_from_root, q, data);
+        ok
+    }
+
+    /// [`Holds::close_cached`] for held limbs hanging from others: each limb's key read from a
+    /// whole pass after the limbs before it are closed.
+    fn close_cached_nested(
+        &self,
+        figure: &Figure,
+        world_from_root: &Transform,
+        q: &mut [f64],
+        data: &mut KinematicsData,
+        cache: &mut HoldCache,
+    ) -> bool {
+        let mut ok = true;
+        for (i, h) in self.holds.iter().enumerate() {
+            forward_kinematics(figure, world_from_root, q, data);
+            let key = cache_key(figure, h, q, data);
+            let slot = cache.slot(i, &key);
+            if let Some(e) = cache.entries[slot]
+                .as_ref()
+                .filter(|e| e.hold == i && e.key == key)
+            {
+                for (k, d) in h.limb.iter().enumerate() {
+                    q[d.index()] = e.out[k];
+                }
                 ok &= e.kept;
                 continue;
             }
@@ -314,6 +389,7 @@ impl Holds {
                 kept,
             });
         }
+        forward_kinematics(figure, world_from_root, q, data);
         ok
     }
 

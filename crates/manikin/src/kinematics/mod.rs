@@ -92,9 +92,25 @@ pub fn forward_kinematics(
     q: &[f64],
     data: &mut KinematicsData,
 ) {
+    forward_kinematics_except(figure, world_from_root, q, data, &[]);
+}
+
+/// [`forward_kinematics`] leaving `skipped` joints (and so, until they are evaluated, their
+/// children's subtrees) as they were: for a caller that sets those joints' DOFs next and
+/// evaluates them itself ([`update_joints`]), then makes a last incremental pass.
+pub fn forward_kinematics_except(
+    figure: &Figure,
+    world_from_root: &Transform,
+    q: &[f64],
+    data: &mut KinematicsData,
+    skipped: &[crate::ids::JointId],
+) {
     debug_assert_eq!(q.len(), figure.dof_count());
     data.world_from_link[0] = *world_from_root;
     for &j in figure.joint_ids() {
+        if skipped.contains(&j) {
+            continue;
+        }
         let joint = figure.joint(j);
         let memo = &data.memo[j.index()];
         let unchanged = memo
