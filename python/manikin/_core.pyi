@@ -64,6 +64,21 @@ class Task:
     def goal_poses(self) -> npt.NDArray[np.float64]: ...
     def check_json(self) -> str: ...
     def scene_json(self) -> str: ...
+    @property
+    def clearance_m(self) -> float: ...
+    def collides(
+        self,
+        q: npt.NDArray[np.float64],
+        roots: npt.NDArray[np.float64] | None = ...,
+        margin_m: float = ...,
+        threads: int = ...,
+    ) -> npt.NDArray[np.bool_]: ...
+    def clearance(
+        self,
+        q: npt.NDArray[np.float64],
+        roots: npt.NDArray[np.float64] | None = ...,
+        threads: int = ...,
+    ) -> npt.NDArray[np.float64]: ...
 
 def shape_queries(
     shape_a: str,

@@ -191,3 +191,59 @@ class Task:
     def check(self) -> CheckReport:
         """Validates start and goal: joint limits, collisions, reached targets."""
         return CheckReport(json.loads(self._inner.check_json()))
+
+    @property
+    def clearance_m(self) -> float:
+        """The clearance the task plans with (m), ``planner.clearance_m``."""
+        return float(self._inner.clearance_m)
+
+    def collides(
+        self,
+        q: npt.ArrayLike,
+        roots: npt.ArrayLike | None = None,
+        margin_m: float = 0.0,
+        threads: int = 0,
+    ) -> npt.NDArray[np.bool_]:
+        """Which postures are in contact, closer than ``margin_m``, by the planner's rule.
+
+        ``q``: angles (rad; metres for the root's prismatic DOFs), shape ``(N, n_dofs)`` in the
+        order of :attr:`Figure.dof_names` (one posture: ``(n_dofs,)``). ``roots``: ``(N, 3)``
+        root ``x, y, heading_rad`` per posture, else the start's. Checked are the scene, the
+        floor, link pairs not allowed to touch and held objects; the angles are used as given
+        (held limbs are not closed). Runs on ``threads`` workers (0: one per core) with the GIL
+        released. A wrong shape or a value that is not finite raises ``ValueError`` naming the
+        argument.
+        """
+        qa, ra = _batch(q, roots)
+        return self._inner.collides(qa, ra, float(margin_m), int(threads))
+
+    def clearance(
+        self, q: npt.ArrayLike, roots: npt.ArrayLike | None = None, threads: int = 0
+    ) -> FloatArray:
+        """Per posture (as for :meth:`collides`), the least exact distance (m) between bodies
+        that may not touch: 0 where two touch, ``inf`` with nothing to meet."""
+        qa, ra = _batch(q, roots)
+        return self._inner.clearance(qa, ra, int(threads))
+
+
+def _batch(
+    q: npt.ArrayLike, roots: npt.ArrayLike | None
+) -> tuple[FloatArray, FloatArray | None]:
+    """``q`` and ``roots`` as contiguous float64 arrays of two dimensions."""
+    try:
+        qa = np.ascontiguousarray(q, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"q: not an array of numbers ({e})") from None
+    if qa.ndim == 1:
+        qa = qa[np.newaxis, :]
+    if qa.ndim != 2:
+        raise ValueError(f"q: expected shape (N, n_dofs), got {qa.shape}")
+    if roots is None:
+        return qa, None
+    try:
+        ra = np.ascontiguousarray(roots, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(f"roots: not an array of numbers ({e})") from None
+    if ra.ndim == 1:
+        ra = ra[np.newaxis, :]
+    return qa, ra

@@ -260,3 +260,63 @@ def test_concurrent_plans_share_one_pool_and_agree() -> None:
     assert len(outs) == 8 and len(set(outs)) == 1
     # The main thread, the watcher, 8 callers with their planner threads, and the shared workers.
     assert peak <= 2 + 2 * 8 + 2 * cores + 4, (peak, cores)
+
+
+def _noisy_postures(task: manikin.Task, n: int, noise: float, seed: int) -> np.ndarray:
+    """``n`` postures from start to goal with uniform joint noise, within the limits."""
+    rng = np.random.default_rng(seed)
+    lim = task.figure.limits
+    s = np.linspace(0.0, 1.0, n)[:, None]
+    q = (1 - s) * task.start_q + s * task.goal_q + rng.uniform(-noise, noise, (n, lim.shape[0]))
+    return np.clip(q, lim[:, 0], lim[:, 1])
+
+
+@pytest.mark.parametrize("name", ["two-apertures", "shelf-lift"])
+def test_batch_collides_is_what_coal_finds(name: str) -> None:
+    """``Task.collides`` over a batch says, posture by posture, what coal says of the same
+    shapes (the held boxes of the lift included), and its clearance is 0 exactly where they
+    touch; both outcomes occur."""
+    from .test_examples import World
+
+    task = manikin.Task.load(EXAMPLES / f"{name}.toml")
+    q = _noisy_postures(task, 60, 0.15, seed=4)
+    hits = task.collides(q)
+    clear = task.clearance(q)
+    assert hits.shape == (60,) and hits.dtype == np.bool_
+    world = World(task)
+    by_coal = np.array([bool(world.contacts(row, task.start_root)) for row in q])
+    assert np.array_equal(hits, by_coal), np.nonzero(hits != by_coal)
+    assert 5 < hits.sum() < 55
+    assert np.array_equal(clear == 0.0, hits)
+    # A margin of the clearance's size tips each free posture into contact, and one below it not.
+    free = ~hits
+    assert not task.collides(q[free], margin_m=0.0).any()
+    assert task.collides(q[free], margin_m=float(clear[free].max()) * 1.01).all()
+    below = np.array([task.collides(q[i], margin_m=0.99 * clear[i])[0] for i in np.nonzero(free)[0]])
+    assert not below.any()
+    # one thread or two: the same answers
+    assert np.array_equal(task.collides(q, threads=1), task.collides(q, threads=2))
+
+
+def test_batch_queries_refuse_bad_arrays_naming_the_argument() -> None:
+    task = manikin.Task.load(EXAMPLES / "two-apertures.toml")
+    q = np.tile(task.start_q, (4, 1))
+    with pytest.raises(ValueError, match=r"q: expected shape \(N, 42\)"):
+        task.collides(q[:, :10])
+    bad = q.copy()
+    bad[2, 7] = np.inf
+    with pytest.raises(ValueError, match="q: row 2, column 7 is inf"):
+        task.clearance(bad)
+    with pytest.raises(ValueError, match=r"roots: expected shape \(4, 3\)"):
+        task.collides(q, roots=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="roots: every value must be finite"):
+        task.collides(q, roots=np.full((4, 3), np.nan))
+    with pytest.raises(ValueError, match="margin_m"):
+        task.collides(q, margin_m=-1.0)
+    with pytest.raises(ValueError, match="q: not an array of numbers"):
+        task.collides([["a"] * 42])
+    # one posture as a vector; roots per row move the figure
+    assert task.collides(task.start_q).shape == (1,)
+    far = np.array([[50.0, 50.0, 0.0]] * 4)
+    assert np.isfinite(task.clearance(q, roots=far)).all()
+    assert (task.clearance(q, roots=far) > task.clearance(q)).all()

@@ -292,7 +292,7 @@ pub fn plan(
 /// made once and shared by every plan that asks for that many, whichever Python thread calls:
 /// concurrent calls queue their work on the same workers instead of each starting its own (at
 /// most one pool per thread count, so no more threads in all than a few times the cores).
-fn shared_pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+pub(crate) fn shared_pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
     use std::collections::HashMap;
     use std::sync::{Mutex, OnceLock};
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();

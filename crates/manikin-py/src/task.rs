@@ -4,11 +4,110 @@ use std::path::PathBuf;
 
 use manikin::check::check;
 use manikin::task::Task as CoreTask;
-use numpy::{PyArray1, PyArray3};
+use numpy::{PyArray1, PyArray3, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use rayon::prelude::*;
 
 use crate::errors::task_error;
 use crate::model::Figure;
+
+/// Postures a batch query reads: the angles row by row, and the root of each.
+struct Postures {
+    q: Vec<f64>,
+    roots: Vec<manikin::model::RootPose>,
+    dofs: usize,
+}
+
+/// Rows fewer than this per worker task are not worth spreading.
+const BATCH_MIN_ROWS: usize = 32;
+
+/// Reads `q` (N, n_dofs) and `roots` ((N, 3) `x, y, heading` or none: the start root),
+/// refusing a wrong shape or a value that is not finite with a `ValueError` naming the argument.
+fn postures(
+    task: &CoreTask,
+    q: &PyReadonlyArray2<'_, f64>,
+    roots: Option<&PyReadonlyArray2<'_, f64>>,
+) -> PyResult<Postures> {
+    let dofs = task.problem.figure.dof_count();
+    let qa = q.as_array();
+    if qa.ncols() != dofs {
+        return Err(PyValueError::new_err(format!(
+            "q: expected shape (N, {dofs}) (one column per DOF of the figure), got {:?}",
+            qa.shape()
+        )));
+    }
+    if let Some((k, _)) = qa.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "q: row {}, column {} is {} (angles must be finite)",
+            k / dofs,
+            k % dofs,
+            qa.iter().nth(k).copied().unwrap_or(f64::NAN)
+        )));
+    }
+    let start = task.problem.start.root;
+    let roots = match roots {
+        None => vec![start; qa.nrows()],
+        Some(r) => {
+            let ra = r.as_array();
+            if ra.shape() != [qa.nrows(), 3] {
+                return Err(PyValueError::new_err(format!(
+                    "roots: expected shape ({}, 3) (x_m, y_m, heading_rad per row of q), got {:?}",
+                    qa.nrows(),
+                    ra.shape()
+                )));
+            }
+            if ra.iter().any(|x| !x.is_finite()) {
+                return Err(PyValueError::new_err("roots: every value must be finite"));
+            }
+            ra.rows()
+                .into_iter()
+                .map(|row| manikin::model::RootPose {
+                    x_m: row[0],
+                    y_m: row[1],
+                    heading_rad: row[2],
+                    ..start
+                })
+                .collect()
+        }
+    };
+    Ok(Postures {
+        q: qa.iter().copied().collect(),
+        roots,
+        dofs,
+    })
+}
+
+impl Task {
+    /// `per(world, figure, data)` at every posture, on the shared pool, the GIL released.
+    fn per_posture<T: Send>(
+        &self,
+        py: Python<'_>,
+        postures: Postures,
+        threads: usize,
+        per: impl Fn(&manikin::kinematics::KinematicsData) -> T + Sync + Send,
+    ) -> PyResult<Vec<T>> {
+        let pool = crate::planner::shared_pool(threads)?;
+        let fig = &self.inner.problem.figure;
+        Ok(py.detach(|| {
+            pool.install(|| {
+                postures
+                    .q
+                    .par_chunks(postures.dofs)
+                    .zip(postures.roots.par_iter())
+                    .with_min_len(BATCH_MIN_ROWS)
+                    .map_init(
+                        || manikin::kinematics::KinematicsData::new(fig),
+                        |data, (q, root)| {
+                            manikin::kinematics::forward_kinematics(fig, &root.transform(), q, data);
+                            per(data)
+                        },
+                    )
+                    .collect()
+            })
+        }))
+    }
+}
 
 /// A validated task.
 #[pyclass(module = "manikin._core", frozen)]
@@ -89,6 +188,57 @@ impl Task {
             &self.inner.problem.goal.q,
             self.inner.problem.goal.root,
         )
+    }
+
+    /// Per row of `q` (N, n_dofs; rad, metres for the root's prismatic DOFs): is that posture
+    /// in contact, closer than `margin_m`, by the planner's contact rule (scene, floor, link
+    /// pairs not allowed to touch, held objects)? `roots` (N, 3): each row's root `x, y,
+    /// heading`, else the start's. The angles are used as given (held limbs are not closed).
+    #[pyo3(signature = (q, roots = None, margin_m = 0.0, threads = 0))]
+    fn collides<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        roots: Option<PyReadonlyArray2<'py, f64>>,
+        margin_m: f64,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyArray1<bool>>> {
+        if !(margin_m.is_finite() && margin_m >= 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "margin_m: {margin_m} must be a finite distance >= 0"
+            )));
+        }
+        let postures = postures(&self.inner, &q, roots.as_ref())?;
+        let (world, fig) = (self.inner.problem.world(), &self.inner.problem.figure);
+        let out = self.per_posture(py, postures, threads, |data| {
+            world.posture_hits(fig, data, margin_m)
+        })?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// Per row of `q` (as for [`Task::collides`]): the posture's clearance, the least exact
+    /// distance (m) between bodies that may not touch; 0 where two touch, `inf` with nothing
+    /// to meet.
+    #[pyo3(signature = (q, roots = None, threads = 0))]
+    fn clearance<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray2<'py, f64>,
+        roots: Option<PyReadonlyArray2<'py, f64>>,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let postures = postures(&self.inner, &q, roots.as_ref())?;
+        let (world, fig) = (self.inner.problem.world(), &self.inner.problem.figure);
+        let out = self.per_posture(py, postures, threads, |data| {
+            world.posture_clearance(fig, data)
+        })?;
+        Ok(PyArray1::from_vec(py, out))
+    }
+
+    /// The clearance the task plans with (m): `planner.clearance_m`.
+    #[getter]
+    fn clearance_m(&self) -> f64 {
+        self.inner.settings.clearance_m
     }
 
     /// The check report as a JSON string.
