@@ -87,8 +87,21 @@ impl Task {
         threads: usize,
         per: impl Fn(&manikin::kinematics::KinematicsData) -> T + Sync + Send,
     ) -> PyResult<Vec<T>> {
-        let pool = crate::planner::shared_pool(threads)?;
         let fig = &self.inner.problem.figure;
+        if postures.roots.len() < BATCH_MIN_ROWS {
+            // A few postures (a sampler's one state at a time): here, without the pool's hand-off.
+            let mut data = manikin::kinematics::KinematicsData::new(fig);
+            return Ok(postures
+                .q
+                .chunks(postures.dofs)
+                .zip(&postures.roots)
+                .map(|(q, root)| {
+                    manikin::kinematics::forward_kinematics(fig, &root.transform(), q, &mut data);
+                    per(&data)
+                })
+                .collect());
+        }
+        let pool = crate::planner::shared_pool(threads)?;
         Ok(py.detach(|| {
             pool.install(|| {
                 postures
