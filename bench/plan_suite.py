@@ -1,7 +1,8 @@
 """Whole-plan benchmarks (the planner issue): run with ``.venv/bin/python bench/plan_suite.py``.
 
-1. Every shipped example, planned on one thread: wall time, cells evaluated, collision checks
-   and the time of each group.
+1. Every shipped example, planned on one thread: CPU and wall time (the whole plan: search,
+   playback, refinement, timing, verification), cells evaluated, collision checks and the time
+   of each group.
 2. Growth with the number of Cspace groups (report section 13 claims the planner's cost is
    linear in it): the default human in an open room with one obstacle, its DOFs split into
    one-DOF groups, the first N of them (branch by branch) turned by 20 degrees, N = 2 .. 32.
@@ -26,7 +27,7 @@ from typing import Any
 import manikin
 
 ROOT = Path(__file__).resolve().parents[1]
-EXAMPLES = ["two-apertures", "shelf-lift", "shelf-lift-other", "walk-around"]
+EXAMPLES = ["two-apertures", "shelf-lift", "shelf-lift-other", "low-reach", "walk-around", "climb"]
 
 BRANCHES = {
     "torso": [
@@ -114,9 +115,9 @@ def synthetic_task(n_groups: int) -> str:
 
 
 def run(task: manikin.Task) -> dict[str, Any]:
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = manikin.plan(task, threads=1)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     st, tm = r.stats, r.timing
     planned = [
         g
@@ -129,6 +130,7 @@ def run(task: manikin.Task) -> dict[str, Any]:
         "status": r.status,
         "verified": r.verified,
         "wall_s": wall,
+        "cpu_s": cpu,
         "compute_s": tm["compute_s"],
         "playback_s": tm["playback_s"],
         "groups": len(planned),
@@ -147,14 +149,17 @@ def main() -> int:
     args = ap.parse_args()
     out: dict[str, Any] = {"examples": [], "growth": []}
     if not args.skip_examples:
-        print(f"{'example':18} {'status':8} {'wall s':>7} {'cells':>11} {'checks':>12}  groups (s)")
+        print(
+            f"{'example':18} {'status':8} {'CPU s':>7} {'wall s':>7} {'cells':>11} {'checks':>12}"
+            "  groups (s)"
+        )
         for name in EXAMPLES:
             task = manikin.Task.load(ROOT / "examples" / f"{name}.toml")
             r = run(task)
             out["examples"].append(r)
             per = ", ".join(f"{n}{'#' + str(a + 1) if a else ''} {t:.2f}" for n, a, t in r["per_stage_s"])
             print(
-                f"{name:18} {r['status']:8} {r['wall_s']:7.2f} {r['cells_evaluated']:11,} "
+                f"{name:18} {r['status']:8} {r['cpu_s']:7.2f} {r['wall_s']:7.2f} {r['cells_evaluated']:11,} "
                 f"{r['collision_checks']:12,}  {per}"
             )
             sys.stdout.flush()

@@ -12,7 +12,8 @@ thread:
   others held at their start values, bounded by the joint limits; a state is valid where
   ``Task.collides`` finds no contact closer than the task's clearance; motions are checked at
   OMPL's default resolution (1 % of the space's extent) unless ``--resolution`` says otherwise;
-  then ``simplifySolution``.
+  then ``simplifySolution``. The margin is manikin's: the task's clearance, halved until start
+  and goal keep it.
 
 Printed per example and planner: runs solved, median CPU seconds (``time.process_time``: the
 planner and, for OMPL, its Python validity callbacks), median joint-space path length (rad,
@@ -79,6 +80,20 @@ class Space:
         self.root0, self.root1 = r0, r1
         self.margin = task.clearance_m
         self.checks = 0
+        self.margin = self.usable_margin(task.clearance_m)
+
+    def usable_margin(self, requested: float) -> float:
+        """manikin's rule for the margin a stage plans with: halved until start and goal keep
+        it, 0 below 0.1 mm."""
+        ends = [self.point(self.start, self.root0), self.point(self.goal, self.root1)]
+        m = requested
+        while m > 1e-4 and not all(self.valid(x, margin=m) for x in ends):
+            m *= 0.5
+        return m if m > 1e-4 else 0.0
+
+    def point(self, q: np.ndarray, root: np.ndarray) -> np.ndarray:
+        """The point of the space of a posture and root."""
+        return np.concatenate([q[self.dofs], root if self.moves_root else []])
 
     @property
     def dim(self) -> int:
@@ -143,8 +158,8 @@ def plan_ompl(
 
     def ends() -> tuple[Any, Any]:
         a, b = sp.allocState(), sp.allocState()
-        x0 = list(space.start[space.dofs]) + (list(space.root0) if space.moves_root else [])
-        x1 = list(space.goal[space.dofs]) + (list(space.root1) if space.moves_root else [])
+        x0 = space.point(space.start, space.root0)
+        x1 = space.point(space.goal, space.root1)
         for k in range(dim):
             a[k], b[k] = float(x0[k]), float(x1[k])
         return a, b
@@ -183,6 +198,7 @@ def plan_ompl(
         "verified_by_manikin_rule": verified,
         "median_checks": statistics.median(checks),
         "dim": dim,
+        "margin_m": space.margin,
     }
 
 
@@ -217,7 +233,10 @@ def main() -> int:
             print(
                 f"{name:18} {who:9} {r['solved']:>3}/{r['runs']:<3} {r['cpu_s']:>8.3f} {length:>9} {ver:>9}"
             )
-        print(f"{'':18} OMPL CPU / manikin CPU = {ratio:.2f} (over {o['dim']} dimensions)")
+        print(
+            f"{'':18} OMPL CPU / manikin CPU = {ratio:.2f} "
+            f"({o['dim']} dimensions, margin {o['margin_m'] * 100:.2f} cm)"
+        )
         sys.stdout.flush()
         rows.append({"example": name, "manikin": m, "ompl": o, "ompl_over_manikin_cpu": ratio})
     out = ROOT / "bench" / "out"

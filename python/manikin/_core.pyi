@@ -153,6 +153,7 @@ class Settings:
         refine: bool = True,
         duration_s: float | None = None,
         speed_scale: float = 1.0,
+        heuristic_weight: float | None = None,
     ) -> None: ...
     @property
     def resolution_deg(self) -> float: ...

@@ -143,7 +143,7 @@ pub struct Settings {
 impl Settings {
     /// Settings: the defaults, with any of these changed.
     #[new]
-    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, max_cells_evaluated = None, seed = None, playback_frames = None, refine = true, duration_s = None, speed_scale = 1.0))]
+    #[pyo3(signature = (*, search = "regions", resolution_deg = None, t_steps = None, clearance_m = None, time_budget_s = None, max_cells_evaluated = None, seed = None, playback_frames = None, refine = true, duration_s = None, speed_scale = 1.0, heuristic_weight = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         search: &str,
@@ -157,6 +157,7 @@ impl Settings {
         refine: bool,
         duration_s: Option<f64>,
         speed_scale: f64,
+        heuristic_weight: Option<f64>,
     ) -> PyResult<Self> {
         let d = CoreSettings::default();
         let motion = manikin::planner::MotionSettings {
@@ -174,6 +175,7 @@ impl Settings {
             max_cells_evaluated: max_cells_evaluated.unwrap_or(d.max_cells_evaluated),
             seed: seed.unwrap_or(d.seed),
             playback_frames: playback_frames.unwrap_or(d.playback_frames),
+            heuristic_weight: heuristic_weight.unwrap_or(d.heuristic_weight),
             motion,
             ..d
         };

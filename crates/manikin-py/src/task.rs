@@ -112,7 +112,12 @@ impl Task {
                     .map_init(
                         || manikin::kinematics::KinematicsData::new(fig),
                         |data, (q, root)| {
-                            manikin::kinematics::forward_kinematics(fig, &root.transform(), q, data);
+                            manikin::kinematics::forward_kinematics(
+                                fig,
+                                &root.transform(),
+                                q,
+                                data,
+                            );
                             per(data)
                         },
                     )

@@ -1,7 +1,10 @@
 //! Criterion benchmarks of the kernels every planner step pays for: forward kinematics of the
-//! whole figure, one link-against-scene query on the two-aperture scene, and the strength
-//! evaluation of one cell (required torques of every DOF with held loads, and the capacity check
-//! of the DOFs a shoulder group checks).
+//! whole figure, and incrementally after one shoulder DOF changed; one link-against-scene query
+//! on the two-aperture scene; the per-link-configuration check of a shoulder group's cell (the
+//! upper arm against the scene and against every link whose pose is known, the pre-checks
+//! deciding most pairs), and a whole cell (its posture set, the arm's kinematics, that check);
+//! and the strength evaluation of one cell (required torques of every DOF with held loads, and
+//! the capacity check of the DOFs a shoulder group checks).
 //!
 //! Run: `cargo bench -p manikin --bench kernels`.
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
@@ -29,8 +32,52 @@ fn kernels(c: &mut Criterion) {
         b.iter(|| forward_kinematics(fig, black_box(&root), black_box(&q), &mut data))
     });
 
+    // Incremental: only the left arm's subtree is recomputed after its shoulder flexion changes.
+    let flexion = fig.dof_by_name("shoulder_l_flexion").expect("dof").index();
+    let mut qi = q.clone();
+    let mut k = 0u32;
+    c.bench_function("fk_incremental (one shoulder DOF changed)", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            qi[flexion] = q[flexion] + 1e-3 * f64::from(k % 64);
+            forward_kinematics(fig, black_box(&root), black_box(&qi), &mut data)
+        })
+    });
+
     let world = task.problem.world();
     forward_kinematics(fig, &root, &q, &mut data);
+    // The left shoulder group's check at the goal (the arm through its opening): the upper arm
+    // against the scene and against every known link (the trunk, the head, the other arm, the
+    // legs), allowed pairs excepted.
+    let arm: Vec<_> = ["upper_arm_l"]
+        .iter()
+        .map(|n| fig.link_by_name(n).expect("link"))
+        .collect();
+    let later = ["forearm_l", "hand_l"].map(|n| fig.link_by_name(n).expect("link"));
+    let known: Vec<_> = (0..fig.links().len())
+        .map(manikin::ids::LinkId::from_index)
+        .filter(|l| !arm.contains(l) && !later.contains(l))
+        .collect();
+    let stage = manikin::planner::stage::Stage::new(fig, world, arm, known, true);
+    let mut ws = manikin::planner::stage::Workspace::new(fig, &task.problem.goal);
+    ws.update_kinematics(fig);
+    assert!(stage.free(&ws, 0.01), "the goal is free");
+    c.bench_function(
+        "link configuration check (upper arm vs scene and 15 known links, margin 1 cm)",
+        |b| b.iter(|| stage.free(black_box(&ws), 0.01)),
+    );
+    let mut k = 0u32;
+    c.bench_function(
+        "shoulder cell (posture, incremental kinematics, link configuration check)",
+        |b| {
+            b.iter(|| {
+                k = k.wrapping_add(1);
+                ws.cfg.q[flexion] = q[flexion] + 1e-3 * f64::from(k % 64);
+                ws.update_kinematics(fig);
+                stage.free(black_box(&ws), 0.01)
+            })
+        },
+    );
     let forearm = fig.link_by_name("forearm_l").expect("link");
     let pose = data.world_from_link[forearm.index()];
     // The forearm at the goal passes through the left opening: near the wall, not touching.

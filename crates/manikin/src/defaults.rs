@@ -43,6 +43,10 @@ pub const T_STEPS: usize = 32;
 pub const MAX_CELLS_EVALUATED: u64 = 5_000_000;
 /// Default cap on one group's grid (cells); a bigger grid is refused with both numbers.
 pub const MAX_GRID_CELLS: u64 = 50_000_000;
+/// Default weight of A*'s heuristic: 1, the report's A* (shortest paths through the lattice).
+pub const HEURISTIC_WEIGHT: f64 = 1.0;
+/// Largest weight of A*'s heuristic a task may ask for (beyond it the search is nearly greedy).
+pub const MAX_HEURISTIC_WEIGHT: f64 = 10.0;
 /// Default number of playback frames (the fewest: more are played where the path needs them).
 pub const PLAYBACK_FRAMES: usize = 120;
 /// Default node spacing of the Planar algorithm's x and y axes (m): a tenth of a stride, fine

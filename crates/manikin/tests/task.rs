@@ -308,6 +308,16 @@ fn settings_past_their_range_are_refused() {
             "planner.max_cells_evaluated",
             "at least 1",
         ),
+        (
+            "heuristic_weight = 0.5",
+            "planner.heuristic_weight",
+            "from 1 (the report's A*) to 10",
+        ),
+        (
+            "heuristic_weight = 11.0",
+            "planner.heuristic_weight",
+            "from 1 (the report's A*) to 10",
+        ),
     ] {
         let text = format!("{MINIMAL}\n[planner]\n{line}\n");
         let e = expect_err(&text, ErrorKind::Invalid, needle);

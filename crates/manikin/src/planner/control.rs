@@ -901,6 +901,7 @@ fn plan_scheme(problem: &Problem, settings: &Settings, progress: &Progress) -> P
         cancel: Some(progress.cancel_flag()),
         max_nodes: settings.max_grid_cells,
         max_evaluated: settings.max_cells_evaluated,
+        heuristic_weight: settings.heuristic_weight,
     };
     let (start, goal) = (&problem.start, &problem.goal);
     let grouping = &problem.grouping;

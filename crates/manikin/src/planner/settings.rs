@@ -104,6 +104,11 @@ pub struct Settings {
     pub playback_frames: usize,
     /// Largest lattice of one group (nodes).
     pub max_grid_cells: u64,
+    /// How much the searches' A* trusts its heuristic: 1, the report's A* (the shortest path
+    /// through the lattice); above 1, weighted A* (Pohl 1970, Artif Intell 1(3-4)): `f = g + w h`,
+    /// far fewer regions expanded and cells evaluated, a path at most `w` times the shortest
+    /// (before refinement). What counts as free is unchanged.
+    pub heuristic_weight: f64,
     /// Planar bounds `[x_min, y_min, x_max, y_max]` (m); `None`: a metre around start and goal.
     pub planar_bounds_m: Option<[f64; 4]>,
     /// Planar node spacing (m).
@@ -165,6 +170,7 @@ impl Default for Settings {
             seed: d::SEED,
             playback_frames: d::PLAYBACK_FRAMES,
             max_grid_cells: d::MAX_GRID_CELLS,
+            heuristic_weight: d::HEURISTIC_WEIGHT,
             planar_bounds_m: None,
             planar_resolution_m: d::PLANAR_RESOLUTION_M,
             planar_heading_steps: d::PLANAR_HEADING_STEPS,
@@ -248,6 +254,16 @@ impl Settings {
         }
         if self.max_grid_cells < 1 {
             return err("max_grid_cells", "must be at least 1".into());
+        }
+        if !(1.0..=crate::defaults::MAX_HEURISTIC_WEIGHT).contains(&self.heuristic_weight) {
+            return err(
+                "heuristic_weight",
+                format!(
+                    "{} must be from 1 (A*) to {}",
+                    self.heuristic_weight,
+                    crate::defaults::MAX_HEURISTIC_WEIGHT
+                ),
+            );
         }
         positive("motion.speed_scale", self.motion.speed_scale)?;
         if let Some(d) = self.motion.duration_s {

@@ -521,6 +521,17 @@ fn settings_of(ctx: &Ctx, p: &spec::PlannerSpec) -> Result<Settings, TaskError> 
             n as usize
         },
         max_grid_cells: ctx.at_least("planner.max_grid_cells", p.max_grid_cells, 1)? as u64,
+        heuristic_weight: {
+            let w = p.heuristic_weight;
+            let most = crate::defaults::MAX_HEURISTIC_WEIGHT;
+            if !(1.0..=most).contains(&w) {
+                return Err(ctx.invalid(
+                    "planner.heuristic_weight",
+                    format!("{w} must be from 1 (the report's A*) to {most} (weighted A*)"),
+                ));
+            }
+            w
+        },
         planar_bounds_m,
         planar_resolution_m: ctx.positive("planner.planar.resolution_m", p.planar.resolution_m)?,
         planar_heading_steps: ctx.at_least(

@@ -466,6 +466,8 @@ pub struct PlannerSpec {
     pub playback_frames: i64,
     /// Largest grid of one group (cells).
     pub max_grid_cells: i64,
+    /// The weight of A*'s heuristic (1: the report's A*; more: weighted A*).
+    pub heuristic_weight: f64,
     /// `[planner.planar]`.
     pub planar: PlanarSpec,
 }
@@ -483,6 +485,7 @@ impl Default for PlannerSpec {
             seed: d::SEED as i64,
             playback_frames: d::PLAYBACK_FRAMES as i64,
             max_grid_cells: d::MAX_GRID_CELLS as i64,
+            heuristic_weight: d::HEURISTIC_WEIGHT,
             planar: PlanarSpec::default(),
         }
     }

@@ -21,8 +21,9 @@ pub(super) fn astar<W: Send>(
     best.insert(si, (0.0, None));
     let mut heap = BinaryHeap::new();
     let sv = lat.values(s);
+    let w = lat.heuristic_weight();
     heap.push(Open {
-        f: lat.dist(&sv, goal),
+        f: w * lat.dist(&sv, goal),
         g: 0.0,
         id: si as usize,
     });
@@ -70,7 +71,7 @@ pub(super) fn astar<W: Send>(
                 if best.get(&ni).is_none_or(|b| cost < b.0) {
                     best.insert(ni, (cost, Some(idx)));
                     heap.push(Open {
-                        f: cost + lat.dist(&nv, goal),
+                        f: cost + w * lat.dist(&nv, goal),
                         g: cost,
                         id: ni as usize,
                     });

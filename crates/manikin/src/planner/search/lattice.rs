@@ -171,6 +171,11 @@ impl<W: Send> Lattice<'_, W> {
         }
     }
 
+    /// The weight of the A* heuristic (1: A*).
+    pub(super) fn heuristic_weight(&self) -> f64 {
+        self.limits.heuristic_weight
+    }
+
     /// Whether the search must stop: its work budget is spent, its deadline passed or the
     /// caller cancelled.
     pub(super) fn stopped(&self) -> bool {

@@ -207,6 +207,9 @@ pub struct Limits<'a> {
     pub max_nodes: u64,
     /// Stop once this many cells are evaluated (the work budget: the same on every machine).
     pub max_evaluated: u64,
+    /// The weight of A*'s heuristic (`f = g + w h`; 1: A*, more: weighted A*; see
+    /// [`super::Settings::heuristic_weight`]).
+    pub heuristic_weight: f64,
 }
 
 impl Limits<'_> {
@@ -216,6 +219,7 @@ impl Limits<'_> {
         cancel: None,
         max_nodes: u64::MAX,
         max_evaluated: u64::MAX,
+        heuristic_weight: 1.0,
     };
 }
 
@@ -626,6 +630,7 @@ mod tests {
             cancel: None,
             max_nodes: 1000,
             max_evaluated: u64::MAX,
+            heuristic_weight: 1.0,
         };
         let (r, _) = search(
             &axes,
@@ -664,6 +669,7 @@ mod tests {
                     cancel: None,
                     max_nodes: u64::MAX,
                     max_evaluated,
+                    heuristic_weight: 1.0,
                 };
                 search(
                     &axes,
@@ -686,6 +692,72 @@ mod tests {
             let (c, sc) = run(u64::MAX);
             assert!(c.is_ok(), "{mode:?}: {c:?}");
             assert!(sc.nodes_evaluated > 300);
+        }
+    }
+
+    /// Weighted A* (a heuristic weight above 1) reaches the goal through the same free cells
+    /// after expanding fewer nodes and evaluating fewer cells, with a path no longer than the
+    /// weight times A*'s; weight 1 is A* itself.
+    #[test]
+    fn weighted_astar_expands_less_for_a_bounded_longer_path() {
+        let axes = vec![
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.01, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.01, 1.0),
+            Axis::spanning(AxisKind::Length, 0.0, 1.0, 0.05, 1.0),
+        ];
+        // Two walls with gaps on opposite sides.
+        let free = |p: &[f64]| {
+            let first = p[0] > 0.3 && p[0] < 0.35 && p[1] < 0.8;
+            let second = p[0] > 0.65 && p[0] < 0.7 && p[1] > 0.2;
+            !(first || second)
+        };
+        let length = |w: &[Vec<f64>]| {
+            w.windows(2)
+                .map(|x| {
+                    x[0].iter()
+                        .zip(&x[1])
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .sum::<f64>()
+        };
+        for mode in [SearchMode::Grid, SearchMode::Regions] {
+            let run = |heuristic_weight: f64| {
+                let limits = Limits {
+                    heuristic_weight,
+                    ..Limits::NONE
+                };
+                search(
+                    &axes,
+                    &[0.1, 0.1, 0.5],
+                    &[0.9, 0.9, 0.5],
+                    mode,
+                    &|_: &mut (), p| free(p),
+                    &|| (),
+                    &mut |_| 0.0,
+                    &mut |_| None,
+                    limits,
+                )
+            };
+            let (a, sa) = run(1.0);
+            let (b, sb) = run(3.0);
+            let (a, b) = (
+                a.expect("A* finds the way"),
+                b.expect("so does weighted A*"),
+            );
+            assert!(
+                sb.expansions < sa.expansions,
+                "{mode:?}: {} {}",
+                sb.expansions,
+                sa.expansions
+            );
+            assert!(sb.nodes_evaluated < sa.nodes_evaluated, "{mode:?}");
+            assert!(length(&b) <= 3.0 * length(&a) + 1e-9, "{mode:?}");
+            assert!(
+                b.iter().all(|p| free(p)),
+                "{mode:?}: the path keeps to free cells"
+            );
         }
     }
 }

@@ -145,9 +145,10 @@ pub(super) fn astar<W: Send>(
     let ks = kernel(&graph, lat, rs);
     let g0 = lat.dist(start, &ks);
     best.insert(rs, (g0, None, vec![ks.clone()]));
+    let w = lat.heuristic_weight();
     let mut heap = BinaryHeap::new();
     heap.push(Open {
-        f: g0 + lat.dist(&ks, goal),
+        f: g0 + w * lat.dist(&ks, goal),
         g: g0,
         id: rs,
     });
@@ -195,7 +196,7 @@ pub(super) fn astar<W: Send>(
                         let h = lat.dist(&kn, goal);
                         best.insert(nr, (cost, Some(id), vec![pa, pb, kn]));
                         heap.push(Open {
-                            f: cost + h,
+                            f: cost + w * h,
                             g: cost,
                             id: nr,
                         });
