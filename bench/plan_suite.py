@@ -150,8 +150,7 @@ def main() -> int:
     out: dict[str, Any] = {"examples": [], "growth": []}
     if not args.skip_examples:
         print(
-            f"{'example':18} {'status':8} {'CPU s':>7} {'wall s':>7} {'cells':>11} {'checks':>12}"
-            "  groups (s)"
+            f"{'example':18} {'status':8} {'CPU s':>7} {'wall s':>7} {'cells':>11} {'checks':>12}  groups (s)"
         )
         for name in EXAMPLES:
             task = manikin.Task.load(ROOT / "examples" / f"{name}.toml")

@@ -27,6 +27,7 @@ figure's legs keep their start angles while the pelvis moves). Figures go to
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import os
@@ -129,7 +130,7 @@ class Space:
     def verified(self, path: np.ndarray) -> bool:
         """Whether a path passes manikin's verification rule (see the module docstring)."""
         nj = len(self.dofs)
-        for a, b in zip(path[:-1], path[1:]):
+        for a, b in itertools.pairwise(path):
             n = max(1, math.ceil(np.abs(b[:nj] - a[:nj]).sum() / VALIDATION_STEP_RAD))
             for s in np.linspace(0.0, 1.0, n + 1)[1:]:
                 if not self.valid(a + s * (b - a), margin=0.5 * self.margin):
@@ -137,9 +138,7 @@ class Space:
         return True
 
 
-def plan_ompl(
-    task: manikin.Task, runs: int, resolution: float | None, budget_s: float
-) -> dict[str, Any]:
+def plan_ompl(task: manikin.Task, runs: int, resolution: float | None, budget_s: float) -> dict[str, Any]:
     from ompl import base as ob
     from ompl import geometric as og
 
@@ -185,9 +184,7 @@ def plan_ompl(
             continue
         solved += 1
         p = ss.getSolutionPath()
-        pts = np.array(
-            [[p.getState(i)[k] for k in range(dim)] for i in range(p.getStateCount())]
-        )
+        pts = np.array([[p.getState(i)[k] for k in range(dim)] for i in range(p.getStateCount())])
         lengths.append(float(np.linalg.norm(np.diff(pts[:, : len(space.dofs)], axis=0), axis=1).sum()))
         verified += space.verified(pts)
     return {
@@ -209,6 +206,13 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=1, help="OMPL's first seed")
     ap.add_argument("--resolution", type=float, default=None, help="OMPL's motion resolution")
     ap.add_argument("--budget-s", type=float, default=60.0, help="OMPL's time limit per run")
+    ap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a task override for manikin's runs (as `manikin plan --set`), e.g. planner.heuristic_weight=2",
+    )
     ap.add_argument("examples", nargs="*", default=EXAMPLES)
     args = ap.parse_args()
     try:
@@ -221,10 +225,15 @@ def main() -> int:
     rows = []
     head = f"{'example':18} {'planner':9} {'solved':>7} {'CPU s':>8} {'path rad':>9} {'verified':>9}"
     print(head)
+    overrides = dict(kv.split("=", 1) for kv in args.set)
     for name in args.examples:
         task = manikin.Task.load(ROOT / "examples" / f"{name}.toml")
         dofs = Space(task).dofs
-        m = plan_manikin(task, args.manikin_runs, dofs)
+        m = plan_manikin(
+            manikin.Task.load(ROOT / "examples" / f"{name}.toml", overrides),
+            args.manikin_runs,
+            dofs,
+        )
         o = plan_ompl(task, args.runs, args.resolution, args.budget_s)
         ratio = o["cpu_s"] / m["cpu_s"]
         for who, r in (("manikin", m), ("ompl", o)):
@@ -238,7 +247,15 @@ def main() -> int:
             f"({o['dim']} dimensions, margin {o['margin_m'] * 100:.2f} cm)"
         )
         sys.stdout.flush()
-        rows.append({"example": name, "manikin": m, "ompl": o, "ompl_over_manikin_cpu": ratio})
+        rows.append(
+            {
+                "example": name,
+                "manikin_overrides": overrides,
+                "manikin": m,
+                "ompl": o,
+                "ompl_over_manikin_cpu": ratio,
+            }
+        )
     out = ROOT / "bench" / "out"
     out.mkdir(parents=True, exist_ok=True)
     (out / "vs_ompl.json").write_text(json.dumps(rows, indent=2) + "\n")

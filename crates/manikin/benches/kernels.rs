@@ -28,9 +28,24 @@ fn kernels(c: &mut Criterion) {
     let q = task.problem.goal.q.clone();
     let mut data = KinematicsData::new(fig);
 
+    // Whole passes: the root alternates between two poses, so no joint's results can be kept.
+    let roots = [
+        root,
+        manikin::geometry::Transform::from_translation(manikin::geometry::Vec3::new(
+            0.0, 0.0, 1e-3,
+        )) * root,
+    ];
+    let mut k = 0usize;
     c.bench_function("fk_whole_figure (18 links, 39 DOFs)", |b| {
-        b.iter(|| forward_kinematics(fig, black_box(&root), black_box(&q), &mut data))
+        b.iter(|| {
+            k += 1;
+            forward_kinematics(fig, black_box(&roots[k % 2]), black_box(&q), &mut data)
+        })
     });
+    c.bench_function(
+        "fk_unchanged (nothing to recompute: the comparisons alone)",
+        |b| b.iter(|| forward_kinematics(fig, black_box(&root), black_box(&q), &mut data)),
+    );
 
     // Incremental: only the left arm's subtree is recomputed after its shoulder flexion changes.
     let flexion = fig.dof_by_name("shoulder_l_flexion").expect("dof").index();

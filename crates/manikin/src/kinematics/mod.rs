@@ -31,18 +31,27 @@ pub struct KinematicsData {
     memo: Vec<JointMemo>,
     /// The DOF values the joints' results were computed from (index with [`DofId::index`]).
     memo_q: Vec<f64>,
+    /// Per link, the version of its pose: a number no other write of a pose in this workspace
+    /// has, so two equal versions are one write, one pose.
+    pose_version: Vec<u64>,
+    /// The last version given.
+    clock: u64,
+    /// The root pose of the last pass and its version.
+    root_input: Option<(Transform, u64)>,
 }
 
-/// One joint's last evaluation: its parent link's pose then, and the pose it gave its child.
-/// A joint whose parent pose and DOF values are bit for bit those of its last evaluation has
-/// the same results (they are a pure function of them), so [`forward_kinematics`] keeps them
-/// instead of recomputing: after a change of a few DOFs only their subtrees are recomputed,
-/// and the poses are exactly those of a whole pass.
+/// One joint's last evaluation: the version of its parent link's pose then, and the pose (and
+/// version) it gave its child. A joint whose parent pose is the one it was last evaluated from
+/// and whose DOF values are bit for bit those it was evaluated with has the same results (they
+/// are a pure function of them), so [`forward_kinematics`] keeps them instead of recomputing:
+/// after a change of a few DOFs only their subtrees are recomputed, and the poses are exactly
+/// those of a whole pass.
 #[derive(Clone, Debug)]
 struct JointMemo {
-    /// `None` until the joint is first evaluated.
-    parent: Option<Transform>,
+    /// `u64::MAX` (no version) until the joint is first evaluated.
+    parent_version: u64,
     child: Transform,
+    child_version: u64,
 }
 
 fn same_pose(a: &Transform, b: &Transform) -> bool {
@@ -64,12 +73,16 @@ impl KinematicsData {
             dof_axis: vec![Vec3::ZERO; figure.dof_count()],
             memo: vec![
                 JointMemo {
-                    parent: None,
+                    parent_version: u64::MAX,
                     child: Transform::IDENTITY,
+                    child_version: 0,
                 };
                 figure.joints().len()
             ],
             memo_q: vec![0.0; figure.dof_count()],
+            pose_version: vec![0; figure.links().len()],
+            clock: 0,
+            root_input: None,
         }
     }
 
@@ -106,16 +119,23 @@ pub fn forward_kinematics_except(
     skipped: &[crate::ids::JointId],
 ) {
     debug_assert_eq!(q.len(), figure.dof_count());
+    let root_version = match data.root_input {
+        Some((r, v)) if same_pose(&r, world_from_root) => v,
+        _ => {
+            data.clock += 1;
+            data.root_input = Some((*world_from_root, data.clock));
+            data.clock
+        }
+    };
     data.world_from_link[0] = *world_from_root;
+    data.pose_version[0] = root_version;
     for &j in figure.joint_ids() {
         if skipped.contains(&j) {
             continue;
         }
         let joint = figure.joint(j);
         let memo = &data.memo[j.index()];
-        let unchanged = memo
-            .parent
-            .is_some_and(|p| same_pose(&p, &data.world_from_link[joint.parent.index()]))
+        let unchanged = memo.parent_version == data.pose_version[joint.parent.index()]
             && joint
                 .dofs
                 .iter()
@@ -123,6 +143,7 @@ pub fn forward_kinematics_except(
         if unchanged {
             // (a free root's joint writes the pose it reads: its output is restored)
             data.world_from_link[joint.child.index()] = memo.child;
+            data.pose_version[joint.child.index()] = memo.child_version;
         } else {
             update_joint(figure, j, q, data);
         }
@@ -149,6 +170,7 @@ pub fn update_joints(
 fn update_joint(figure: &Figure, j: crate::ids::JointId, q: &[f64], data: &mut KinematicsData) {
     let joint = figure.joint(j);
     let parent = data.world_from_link[joint.parent.index()];
+    let parent_version = data.pose_version[joint.parent.index()];
     let mut t = parent * Transform::from_translation(joint.origin_m);
     data.joint_origin[j.index()] = t.translation;
     for &d in &joint.dofs {
@@ -164,9 +186,12 @@ fn update_joint(figure: &Figure, j: crate::ids::JointId, q: &[f64], data: &mut K
         };
     }
     data.world_from_link[joint.child.index()] = t;
+    data.clock += 1;
+    data.pose_version[joint.child.index()] = data.clock;
     data.memo[j.index()] = JointMemo {
-        parent: Some(parent),
+        parent_version,
         child: t,
+        child_version: data.clock,
     };
 }
 
