@@ -144,15 +144,19 @@ class PlanResult:
         :attr:`skipped_outputs`, as are the earlier plan's ``motion.bvh`` and report when they
         are removed (they would no longer match).
         """
+        # A report of an earlier plan in this directory would no longer match the motion: the
+        # core replaces the directory whole, the report with it (where it replaces file by file,
+        # the report's files are removed here).
+        report = Path(directory) / "report"
+        had_report = report.is_dir() and not report.is_symlink()
         paths, skipped = self._inner.save(str(directory))
         self.skipped_outputs = list(skipped)
-        # A report of an earlier plan in this directory would no longer match the motion.
-        report = Path(directory) / "report"
-        if report.is_dir():
+        if report.is_dir() and not report.is_symlink():
             for name in REPORT_FILES:
                 (report / name).unlink(missing_ok=True)
             if not any(report.iterdir()):
                 report.rmdir()
+        if had_report:
             self.skipped_outputs.append("removed the earlier plan's report/ (run `manikin report` again)")
         return [Path(p) for p in paths]
 

@@ -217,18 +217,14 @@ class Task:
         qa, ra = _batch(q, roots)
         return self._inner.collides(qa, ra, float(margin_m), int(threads))
 
-    def clearance(
-        self, q: npt.ArrayLike, roots: npt.ArrayLike | None = None, threads: int = 0
-    ) -> FloatArray:
+    def clearance(self, q: npt.ArrayLike, roots: npt.ArrayLike | None = None, threads: int = 0) -> FloatArray:
         """Per posture (as for :meth:`collides`), the least exact distance (m) between bodies
         that may not touch: 0 where two touch, ``inf`` with nothing to meet."""
         qa, ra = _batch(q, roots)
         return self._inner.clearance(qa, ra, int(threads))
 
 
-def _batch(
-    q: npt.ArrayLike, roots: npt.ArrayLike | None
-) -> tuple[FloatArray, FloatArray | None]:
+def _batch(q: npt.ArrayLike, roots: npt.ArrayLike | None) -> tuple[FloatArray, FloatArray | None]:
     """``q`` and ``roots`` as contiguous float64 arrays of two dimensions."""
     try:
         qa = np.ascontiguousarray(q, dtype=np.float64)

@@ -524,3 +524,55 @@ def test_motion_json_shows_the_backtrack_into_earlier_groups(planned: Callable[[
         assert last >= 1 and not any(g["failed"] for g in solved)
         assert solved[0]["name"] == f"{arm}.1" and solved[0]["lookahead_weight"] > 0
     assert motion["verification"]["verified"] is True
+
+
+def _result_files(d: Path) -> dict[str, bytes]:
+    """The files of a result folder, by name; ``timing.json`` (wall-clock times, different
+    every run) by its presence only."""
+    return {
+        p.name: b"" if p.name == "timing.json" else p.read_bytes() for p in sorted(d.iterdir()) if p.is_file()
+    }
+
+
+@pytest.mark.parametrize("point", ["locked", "staged-first", "staged", "exchanged"])
+def test_a_plan_killed_while_writing_leaves_the_old_result_or_the_new(tmp_path: Path, point: str) -> None:
+    """A plan stopped as by ``kill -9`` at each point of its write (the lock taken, the first
+    file staged, every file staged, the directories exchanged) leaves the result folder
+    holding the old plan's files or the new plan's, all of them and nothing else, never a
+    mixture; ``report`` and ``view --export-html`` read it; the next plan there succeeds and
+    removes what the stopped one left beside the folder."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/reach-through-slot.toml"
+    old, new, out = tmp_path / "old", tmp_path / "new", tmp_path / "out"
+    args_new = ("--set", "motion.speed_scale=0.8")
+    for d, extra in ((old, ()), (new, args_new), (out, ())):
+        r = run_cli("plan", str(task), "-o", str(d), "--quiet", *extra)
+        assert r.code == 0, r.err
+    old_files, new_files = _result_files(old), _result_files(new)
+    assert old_files["motion.json"] != new_files["motion.json"]
+    assert sorted(old_files) == sorted(new_files)
+    exe = Path(sys.executable).parent / "manikin"
+    env = {**os.environ, "MANIKIN_TEST_ABORT_AT": point}
+    p = subprocess.run(
+        [str(exe), "plan", str(task), "-o", str(out), "--quiet", *args_new],
+        capture_output=True,
+        env=env,
+        timeout=300,
+    )
+    assert p.returncode == -signal.SIGABRT, (p.returncode, p.stderr[-500:])
+    left = _result_files(out)
+    left.pop(".manikin.lock", None)  # a lock of a process that no longer runs: taken over
+    assert left in (old_files, new_files), (point, sorted(left))
+    expect = new_files if point == "exchanged" else old_files
+    assert left == expect, point
+    r = run_cli("view", str(out), "--export-html", str(tmp_path / "page.html"))
+    assert r.code == 0, r.err
+    # The next plan into the folder writes there and removes the stopped one's staging folder.
+    r = run_cli("plan", str(task), "-o", str(out), "--quiet", *args_new)
+    assert r.code == 0, r.err
+    assert _result_files(out) == new_files
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["new", "old", "out", "page.html"]

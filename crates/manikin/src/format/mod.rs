@@ -319,12 +319,129 @@ pub fn write_result(
         files.insert(2, ("motion.bvh", b.into_bytes()));
     }
     let lock = Lock::take(dir)?;
-    let out = replace_files(dir, &files);
+    fault_point("locked");
+    let out = replace_dir(dir, &files);
     drop(lock);
     Ok(Written {
         paths: out?,
         skipped,
     })
+}
+
+/// The environment variable of the writer's fault points, for tests only: set to a point's
+/// name (`locked`, `staged-first`, `staged`, `exchanged`), the process aborts there, as a
+/// `kill -9` would stop it (no clean-up runs).
+pub const FAULT_VAR: &str = "MANIKIN_TEST_ABORT_AT";
+
+fn fault_point(name: &str) {
+    if std::env::var_os(FAULT_VAR).is_some_and(|v| v == name) {
+        std::process::abort();
+    }
+}
+
+/// The hidden folder beside `dir` (same parent, so the same file system) where a write stages
+/// its files: `.NAME.manikin-new-PID`.
+fn staging_dir(dir: &Path) -> Option<PathBuf> {
+    let name = dir.file_name()?.to_string_lossy().into_owned();
+    let parent = dir.parent().filter(|p| !p.as_os_str().is_empty());
+    let parent = parent.map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    Some(parent.join(format!(".{name}.manikin-new-{}", std::process::id())))
+}
+
+/// Removes staging folders of `dir` left by writers that no longer run (killed while writing).
+fn remove_stale_staging(dir: &Path) {
+    let (Some(name), Some(parent)) = (dir.file_name(), dir.parent()) else {
+        return;
+    };
+    let prefix = format!(".{}.manikin-new-", name.to_string_lossy());
+    let parent = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let n = e.file_name().to_string_lossy().into_owned();
+        if let Some(pid) = n.strip_prefix(&prefix) {
+            let own = pid == std::process::id().to_string();
+            // (a link of that name is removed itself, never followed)
+            if !own && !process_runs(pid) && e.file_type().is_ok_and(|t| t.is_dir()) {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
+}
+
+/// Writes `files` into `dir` as one unit: all of them into a staging folder beside it (each
+/// file synced), then the staging folder and `dir` exchanged in one atomic step (Linux's
+/// `renameat2` with `RENAME_EXCHANGE`), then the old result, now in the staging folder, removed.
+/// A write stopped at any point leaves `dir` with the old result or with the new one, never a
+/// mixture (and at worst a hidden staging folder beside it, removed by the next write). An
+/// earlier plan's `report/` goes with the old result: it would no longer match. Where the
+/// exchange is not available (another system, a file system without it, `dir` a mount point),
+/// the files are replaced one by one ([`replace_files`]).
+fn replace_dir(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, OutputError> {
+    let dir = std::fs::canonicalize(dir).map_err(|source| OutputError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let Some(staging) = staging_dir(&dir) else {
+        return replace_files(&dir, files);
+    };
+    remove_stale_staging(&dir);
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| OutputError::Io { path, source }
+    };
+    match std::fs::symlink_metadata(&staging) {
+        Ok(m) if m.is_dir() => std::fs::remove_dir_all(&staging).map_err(io(&staging))?,
+        Ok(_) => std::fs::remove_file(&staging).map_err(io(&staging))?,
+        Err(_) => {}
+    }
+    std::fs::create_dir(&staging).map_err(io(&staging))?;
+    for (k, (name, bytes)) in files.iter().enumerate() {
+        let p = staging.join(name);
+        let written = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&p)
+            .and_then(|mut f| {
+                use std::io::Write;
+                f.write_all(bytes)?;
+                f.sync_all()
+            });
+        if let Err(e) = written {
+            let _ = std::fs::remove_dir_all(&staging);
+            return Err(io(&p)(e));
+        }
+        if k == 0 {
+            fault_point("staged-first");
+        }
+    }
+    fault_point("staged");
+    if !exchange(&staging, &dir) {
+        let _ = std::fs::remove_dir_all(&staging);
+        return replace_files(&dir, files);
+    }
+    fault_point("exchanged");
+    // The old result (and the lock, taken in it) went to the staging folder.
+    let _ = std::fs::remove_dir_all(&staging);
+    Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
+}
+
+/// Exchanges two directories atomically; false where the system or file system cannot.
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> bool {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).is_ok()
+}
+
+/// Exchanges two directories atomically; false where the system or file system cannot.
+#[cfg(not(target_os = "linux"))]
+fn exchange(_a: &Path, _b: &Path) -> bool {
+    false
 }
 
 /// Writes `files` into `dir` so that no reader sees a mixture of two plans: every file first to
