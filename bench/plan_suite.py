@@ -88,6 +88,9 @@ def synthetic_task(n_groups: int) -> str:
     lines = [
         "[task]",
         f'name = "synthetic-{n_groups}"',
+        # Not standing: a leg's groups turn the leg, not the pelvis over a held foot.
+        "[figure]",
+        "standing = false",
         "[scene.floor]",
         "height_m = 0.0",
         "[[scene.obstacles]]",
@@ -164,6 +167,7 @@ def main() -> int:
             sys.stdout.flush()
     print(
         f"\n{'groups':>6} {'status':8} {'compute s':>9} {'s / group':>9} {'cells':>10} {'cells / group':>13}"
+        f" {'us / cell':>9}"
     )
     with tempfile.TemporaryDirectory() as tmp:
         for n in [int(x) for x in args.groups.split(",")]:
@@ -177,6 +181,7 @@ def main() -> int:
             print(
                 f"{r['groups']:6} {r['status']:8} {r['compute_s']:9.3f} {r['compute_s'] / g:9.4f} "
                 f"{r['cells_evaluated']:10,} {r['cells_evaluated'] / g:13,.0f}"
+                f" {1e6 * r['compute_s'] / max(r['cells_evaluated'], 1):9.2f}"
             )
             sys.stdout.flush()
     solved = [r for r in out["growth"] if r["status"] == "solved" and r["groups"] > 0]
