@@ -149,7 +149,7 @@ class PlanResult:
         # the report's files are removed here).
         report = Path(directory) / "report"
         had_report = report.is_dir() and not report.is_symlink()
-        paths, skipped = self._inner.save(str(directory))
+        paths, skipped = self._inner.save(str(directory), list(REPORT_FILES))
         self.skipped_outputs = list(skipped)
         if report.is_dir() and not report.is_symlink():
             for name in REPORT_FILES:

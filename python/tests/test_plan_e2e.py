@@ -539,8 +539,9 @@ def test_a_plan_killed_while_writing_leaves_the_old_result_or_the_new(tmp_path: 
     """A plan stopped as by ``kill -9`` at each point of its write (the lock taken, the first
     file staged, every file staged, the directories exchanged) leaves the result folder
     holding the old plan's files or the new plan's, all of them and nothing else, never a
-    mixture; ``report`` and ``view --export-html`` read it; the next plan there succeeds and
-    removes what the stopped one left beside the folder."""
+    mixture, and the user's own file in its report folder stays; ``view --export-html`` reads
+    it; the next plan there succeeds and removes what the stopped one left beside the
+    folder."""
     import os
     import signal
     import subprocess
@@ -554,6 +555,9 @@ def test_a_plan_killed_while_writing_leaves_the_old_result_or_the_new(tmp_path: 
         assert r.code == 0, r.err
     old_files, new_files = _result_files(old), _result_files(new)
     assert old_files["motion.json"] != new_files["motion.json"]
+    # what the user keeps in the result's report folder survives every stop
+    (out / "report").mkdir()
+    (out / "report" / "my-notes.txt").write_text("mine")
     assert sorted(old_files) == sorted(new_files)
     exe = Path(sys.executable).parent / "manikin"
     env = {**os.environ, "MANIKIN_TEST_ABORT_AT": point}
@@ -569,10 +573,12 @@ def test_a_plan_killed_while_writing_leaves_the_old_result_or_the_new(tmp_path: 
     assert left in (old_files, new_files), (point, sorted(left))
     expect = new_files if point == "exchanged" else old_files
     assert left == expect, point
+    assert (out / "report" / "my-notes.txt").read_text() == "mine", point
     r = run_cli("view", str(out), "--export-html", str(tmp_path / "page.html"))
     assert r.code == 0, r.err
     # The next plan into the folder writes there and removes the stopped one's staging folder.
     r = run_cli("plan", str(task), "-o", str(out), "--quiet", *args_new)
     assert r.code == 0, r.err
     assert _result_files(out) == new_files
+    assert (out / "report" / "my-notes.txt").read_text() == "mine"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new", "old", "out", "page.html"]

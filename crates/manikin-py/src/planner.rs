@@ -232,11 +232,23 @@ impl PlanResult {
     }
 
     /// Writes `motion.json`, `motion.glb`, `motion.bvh`, `motion.csv` and `timing.json` into
-    /// `dir`; refuses a directory that holds anything else. Returns the paths written and why
-    /// any output was left out.
-    fn save(&self, dir: PathBuf) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
-        let w =
-            write_result(&self.problem, &self.settings, &self.inner, &dir).map_err(output_error)?;
+    /// `dir`; refuses a directory that holds anything else. An earlier report's files named in
+    /// `report_outputs` are not carried over (the user's own files there are). Returns the
+    /// paths written and why any output was left out.
+    #[pyo3(signature = (dir, report_outputs = Vec::new()))]
+    fn save(
+        &self,
+        dir: PathBuf,
+        report_outputs: Vec<String>,
+    ) -> PyResult<(Vec<PathBuf>, Vec<String>)> {
+        let w = write_result(
+            &self.problem,
+            &self.settings,
+            &self.inner,
+            &dir,
+            &report_outputs,
+        )
+        .map_err(output_error)?;
         Ok((w.paths, w.skipped))
     }
 }

@@ -11,8 +11,13 @@
 //! point of the segment is then beyond it (the signed distance to a plane is linear along a
 //! segment), every point of the polytope is behind it, so the distance exceeds that amount. The
 //! bound is exact where the nearest feature of the polytope is a face and a lower bound
-//! everywhere; where it cannot prove "apart" the exact query decides, so the free-cell rule is
-//! the exact rule's (a test compares both on random poses).
+//! everywhere. Where no face plane proves it (a segment passing a hull's edge, across two of
+//! its faces), one more axis is tried: the direction from the polytope's centre to the nearest
+//! point of the segment; the pair is apart when the segment's projection on it lies beyond the
+//! polytope's (its farthest vertex along it) by more than the radius and the margin, which
+//! bounds the distance from below for any direction. Where neither proves "apart" the exact
+//! query decides, so the free-cell rule is the exact rule's (a test compares both on random
+//! poses).
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 
@@ -31,14 +36,33 @@ pub(super) struct Bound {
     pub(super) kind: BoundKind,
 }
 
+/// What the plane test reads of a convex polytope (in its owner's frame).
+#[derive(Clone, Debug)]
+pub(super) struct Polytope {
+    planes: Vec<(Vec3, f64)>,
+    vertices: Vec<Vec3>,
+    centre: Vec3,
+}
+
+impl Polytope {
+    fn new(planes: Vec<(Vec3, f64)>, vertices: Vec<Vec3>) -> Polytope {
+        let centre = vertices.iter().fold(Vec3::ZERO, |a, v| a + *v) / vertices.len().max(1) as f64;
+        Polytope {
+            planes,
+            vertices,
+            centre,
+        }
+    }
+}
+
 /// The part of a [`Bound`] the plane test reads.
 #[derive(Clone, Debug)]
 pub(super) enum BoundKind {
     /// A capsule's segment ends and radius (a ball: both ends at its centre).
     Core(Vec3, Vec3, f64),
-    /// A convex polytope's face planes: unit normal `n` and offset `d`, the shape being the
-    /// points with `n . x <= d` for every plane.
-    Planes(Box<[(Vec3, f64)]>),
+    /// A convex polytope: its face planes (unit normal `n` and offset `d`, the shape being the
+    /// points with `n . x <= d` for every plane), its vertices and their centre.
+    Planes(Box<Polytope>),
     /// Nothing the plane test uses (cylinders, meshes, half-spaces).
     Other,
 }
@@ -73,7 +97,7 @@ impl Bound {
                     (n, d)
                 })
                 .collect();
-            BoundKind::Planes(planes)
+            BoundKind::Planes(Box::new(Polytope::new(planes, points)))
         } else if let Some(cuboid) = c.shape.as_cuboid() {
             let h = cuboid.half_extents;
             let planes = [
@@ -90,7 +114,13 @@ impl Bound {
                 (n, d + n.dot(t.translation))
             })
             .collect();
-            BoundKind::Planes(planes)
+            let corners = (0..8)
+                .map(|k| {
+                    let s = |bit: usize, h: f64| if k & bit == 0 { -h } else { h };
+                    t.transform_point(Vec3::new(s(1, h.x), s(2, h.y), s(4, h.z)))
+                })
+                .collect();
+            BoundKind::Planes(Box::new(Polytope::new(planes, corners)))
         } else {
             BoundKind::Other
         };
@@ -113,31 +143,56 @@ pub(super) fn culling_box(pose: &Transform, bounds: &[Bound]) -> Option<Aabb> {
 /// (false: they may be nearer; the exact query decides).
 pub(super) fn apart(pa: &Transform, a: &Bound, pb: &Transform, b: &Bound, margin: f64) -> bool {
     match (&a.kind, &b.kind) {
-        (BoundKind::Core(s0, s1, r), BoundKind::Planes(planes)) => {
-            core_beyond(pa, (*s0, *s1, *r), pb, planes, margin)
+        (BoundKind::Core(s0, s1, r), BoundKind::Planes(poly)) => {
+            core_beyond(pa, (*s0, *s1, *r), pb, poly, margin)
         }
-        (BoundKind::Planes(planes), BoundKind::Core(s0, s1, r)) => {
-            core_beyond(pb, (*s0, *s1, *r), pa, planes, margin)
+        (BoundKind::Planes(poly), BoundKind::Core(s0, s1, r)) => {
+            core_beyond(pb, (*s0, *s1, *r), pa, poly, margin)
         }
         _ => false,
     }
 }
 
-/// Whether the capsule `core` at `pc` lies beyond one of `planes` (a polytope at `pp`) by more
-/// than its radius and `margin`.
+/// Whether the capsule `core` at `pc` lies beyond polytope `poly` at `pp` by more than its
+/// radius and `margin` along one of its face normals, or along the axis from its centre to the
+/// segment's nearest point.
 fn core_beyond(
     pc: &Transform,
     (s0, s1, r): (Vec3, Vec3, f64),
     pp: &Transform,
-    planes: &[(Vec3, f64)],
+    poly: &Polytope,
     margin: f64,
 ) -> bool {
     let rel = pp.inverse() * *pc;
     let (a, b) = (rel.transform_point(s0), rel.transform_point(s1));
     let need = r + margin.max(0.0) + SLACK_M;
-    planes
+    if poly
+        .planes
         .iter()
         .any(|(n, d)| n.dot(a) - d > need && n.dot(b) - d > need)
+    {
+        return true;
+    }
+    // The segment's point nearest the centre, and the axis towards it.
+    let ab = b - a;
+    let len2 = ab.length_squared();
+    let s = if len2 > 0.0 {
+        ((poly.centre - a).dot(ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let axis = a + ab * s - poly.centre;
+    let l = axis.length();
+    if l <= need {
+        return false;
+    }
+    let n = axis / l;
+    let reach = poly
+        .vertices
+        .iter()
+        .map(|v| n.dot(*v))
+        .fold(f64::MIN, f64::max);
+    n.dot(a).min(n.dot(b)) - reach > need
 }
 
 #[cfg(test)]

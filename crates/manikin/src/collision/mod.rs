@@ -396,9 +396,29 @@ impl CollisionWorld {
         pb: &Transform,
         margin: f64,
     ) -> bool {
+        self.links_hit_from(a, pa, self.link_centre(a, pa), b, pb, margin)
+    }
+
+    /// The world centre of `link`'s bounding sphere at `pose` (for [`Self::links_hit_from`]).
+    pub fn link_centre(&self, link: LinkId, pose: &Transform) -> Vec3 {
+        pose.transform_point(self.link_spheres[link.index()].0)
+    }
+
+    /// [`Self::links_hit`] with `a`'s bounding-sphere centre given (computed once for the many
+    /// links one link is tested against).
+    pub fn links_hit_from(
+        &self,
+        a: LinkId,
+        pa: &Transform,
+        centre_a: Vec3,
+        b: LinkId,
+        pb: &Transform,
+        margin: f64,
+    ) -> bool {
         let (ca, cb) = (&self.links[a.index()], &self.links[b.index()]);
-        let ((sa, ra), (sb, rb)) = (self.link_spheres[a.index()], self.link_spheres[b.index()]);
-        if (pa.transform_point(sa) - pb.transform_point(sb)).length() > ra + rb + margin.max(0.0) {
+        let (ra, (sb, rb)) = (self.link_spheres[a.index()].1, self.link_spheres[b.index()]);
+        let reach = ra + rb + margin.max(0.0);
+        if (centre_a - pb.transform_point(sb)).length_squared() > reach * reach {
             return false;
         }
         let (bnd_a, bnd_b) = (&self.link_bounds[a.index()], &self.link_bounds[b.index()]);

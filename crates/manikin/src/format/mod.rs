@@ -267,12 +267,15 @@ pub struct Written {
 /// `result` into `dir` (created if needed), after [`check_output_dir`]. `motion.bvh` is left
 /// out, with the reason in [`Written::skipped`], when there is no motion or the figure has a
 /// DOF BVH cannot describe ([`bvh::BvhError`]); an earlier plan's `motion.bvh` there is then
-/// removed (and said so), since it would contradict the new `motion.json`.
+/// removed (and said so), since it would contradict the new `motion.json`. An earlier plan's
+/// `report/` folder is not carried into the new result, except for what the user put there:
+/// every entry but those named in `report_outputs` (what `manikin report` writes).
 pub fn write_result(
     problem: &Problem,
     settings: &Settings,
     result: &PlanResult,
     dir: &Path,
+    report_outputs: &[String],
 ) -> Result<Written, OutputError> {
     check_output_dir(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| OutputError::Io {
@@ -320,7 +323,7 @@ pub fn write_result(
     }
     let lock = Lock::take(dir)?;
     fault_point("locked");
-    let out = replace_dir(dir, &files);
+    let out = replace_dir(dir, &files, report_outputs);
     drop(lock);
     Ok(Written {
         paths: out?,
@@ -382,7 +385,11 @@ fn remove_stale_staging(dir: &Path) {
 /// earlier plan's `report/` goes with the old result: it would no longer match. Where the
 /// exchange is not available (another system, a file system without it, `dir` a mount point),
 /// the files are replaced one by one ([`replace_files`]).
-fn replace_dir(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, OutputError> {
+fn replace_dir(
+    dir: &Path,
+    files: &[(&str, Vec<u8>)],
+    report_outputs: &[String],
+) -> Result<Vec<PathBuf>, OutputError> {
     let dir = std::fs::canonicalize(dir).map_err(|source| OutputError::Io {
         path: dir.to_path_buf(),
         source,
@@ -420,6 +427,18 @@ fn replace_dir(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, Ou
             fault_point("staged-first");
         }
     }
+    // What the user keeps in the earlier report folder is copied along (the originals stay in
+    // the old result until the exchange, so a copy is in the result folder at every moment).
+    let report = dir.join("report");
+    if report.symlink_metadata().is_ok_and(|m| m.is_dir()) {
+        let kept = copy_tree(&report, &staging.join("report"), &|name: &str| {
+            !report_outputs.iter().any(|r| r == name)
+        });
+        if let Err(e) = kept {
+            let _ = std::fs::remove_dir_all(&staging);
+            return Err(io(&report)(e));
+        }
+    }
     fault_point("staged");
     if !exchange(&staging, &dir) {
         let _ = std::fs::remove_dir_all(&staging);
@@ -429,6 +448,43 @@ fn replace_dir(dir: &Path, files: &[(&str, Vec<u8>)]) -> Result<Vec<PathBuf>, Ou
     // The old result (and the lock, taken in it) went to the staging folder.
     let _ = std::fs::remove_dir_all(&staging);
     Ok(files.iter().map(|(n, _)| dir.join(n)).collect())
+}
+
+/// Copies the entries of folder `from` that `keep` names (and everything below them) into a
+/// new folder `to` (made only when something is kept); links are copied as links, never
+/// followed.
+fn copy_tree(from: &Path, to: &Path, keep: &dyn Fn(&str) -> bool) -> std::io::Result<()> {
+    for e in std::fs::read_dir(from)? {
+        let e = e?;
+        let name = e.file_name();
+        if !keep(&name.to_string_lossy()) {
+            continue;
+        }
+        if !to.exists() {
+            std::fs::create_dir(to)?;
+        }
+        let (src, dst) = (e.path(), to.join(&name));
+        let kind = e.file_type()?;
+        if kind.is_symlink() {
+            copy_link(&src, &dst)?;
+        } else if kind.is_dir() {
+            std::fs::create_dir(&dst)?;
+            copy_tree(&src, &dst, &|_| true)?;
+        } else {
+            std::fs::copy(&src, &dst)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(unix)]
+fn copy_link(src: &Path, dst: &Path) -> std::io::Result<()> {
+    std::os::unix::fs::symlink(std::fs::read_link(src)?, dst)
+}
+
+#[cfg(not(unix))]
+fn copy_link(src: &Path, dst: &Path) -> std::io::Result<()> {
+    std::fs::copy(src, dst).map(|_| ())
 }
 
 /// Exchanges two directories atomically; false where the system or file system cannot.

@@ -453,15 +453,14 @@ impl Stage<'_> {
         if self.self_collision {
             for (i, &a) in self.moved.iter().enumerate() {
                 let pa = &data.world_from_link[a.index()];
+                let centre = self.world.link_centre(a, pa);
                 for &b in self.moved[i + 1..].iter().chain(&self.known) {
                     if self.world.allowed().allows(a, b) {
                         continue;
                     }
                     *n += 1;
-                    if self
-                        .world
-                        .links_hit(a, pa, b, &data.world_from_link[b.index()], margin)
-                    {
+                    let pb = &data.world_from_link[b.index()];
+                    if self.world.links_hit_from(a, pa, centre, b, pb, margin) {
                         return false;
                     }
                 }
