@@ -44,6 +44,20 @@ impl Held {
         self.levelled(figure, data, q, free).0
     }
 
+    /// Whether turning `free` can bring this held object within `tol` of upright:
+    /// `least_tilt(..) <= tol`, the same answer, the descent stopped as soon as it gets there
+    /// (it only goes down, so where it ends is no higher).
+    pub fn can_level_within(
+        &self,
+        figure: &Figure,
+        data: &KinematicsData,
+        q: &[f64],
+        free: &[DofId],
+        tol: f64,
+    ) -> bool {
+        self.levelled_until(figure, data, q, free, tol).0 <= tol
+    }
+
     /// [`Held::least_tilt`], and the holder's world rotation that reaches it.
     pub fn levelled(
         &self,
@@ -51,6 +65,18 @@ impl Held {
         data: &KinematicsData,
         q: &[f64],
         free: &[DofId],
+    ) -> (f64, Quat) {
+        self.levelled_until(figure, data, q, free, f64::NEG_INFINITY)
+    }
+
+    /// [`Held::levelled`], the descent stopped once the tilt is `enough` or less.
+    fn levelled_until(
+        &self,
+        figure: &Figure,
+        data: &KinematicsData,
+        q: &[f64],
+        free: &[DofId],
+        enough: f64,
     ) -> (f64, Quat) {
         let now = data.world_from_link[self.link.index()].rotation;
         let Some((axis, _)) = self.upright else {
@@ -93,7 +119,7 @@ impl Held {
         let mut x: Vec<f64> = free.iter().map(|d| q[d.index()]).collect();
         let mut t = tilt_at(&x);
         for _ in 0..STEPS {
-            if t < 1e-4 {
+            if t < 1e-4 || t <= enough {
                 break;
             }
             let h = 1e-5;
@@ -141,4 +167,62 @@ fn tilt_of(held: &Held, holder: Quat, axis: Vec3) -> f64 {
         .dot(Vec3::Z)
         .clamp(-1.0, 1.0)
         .acos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{build_human, BodyParameters};
+    use rand::{Rng, SeedableRng};
+
+    /// The early-stopping question answers as the least tilt does, on both sides: a box held in
+    /// the right hand, random arm postures and up axes, random subsets of the levelling DOFs,
+    /// tolerances from 1 to 40 degrees.
+    #[test]
+    fn can_level_within_is_least_tilt_within() {
+        let fig = build_human(&BodyParameters::default()).expect("human");
+        let hand = fig.link_by_name("hand_r").expect("link");
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let mut data = KinematicsData::new(&fig);
+        let dofs: Vec<DofId> = [
+            "wrist_r_flexion",
+            "wrist_r_deviation",
+            "forearm_r_pronation",
+        ]
+        .iter()
+        .map(|n| fig.dof_by_name(n).expect("dof"))
+        .collect();
+        let (mut yes, mut no) = (0, 0);
+        for trial in 0..400 {
+            let q: Vec<f64> = fig
+                .dofs()
+                .iter()
+                .map(|d| rng.random_range(d.lower_rad..=d.upper_rad))
+                .collect();
+            let root = fig.standing_root(0.0, 0.0, 0.0).transform();
+            crate::kinematics::forward_kinematics(&fig, &root, &q, &mut data);
+            let axis = Vec3::new(rng.random(), rng.random(), rng.random::<f64>()).normalize();
+            let held = Held {
+                object: crate::ids::ObjectId::from_index(0),
+                link: hand,
+                link_from_object: crate::geometry::Transform::IDENTITY,
+                upright: Some((axis, 0.1)),
+            };
+            let mask = trial % 8;
+            let free: Vec<DofId> = (0..3)
+                .filter(|k| mask & (1 << k) != 0)
+                .map(|k| dofs[k])
+                .collect();
+            let tol = rng.random_range(1.0f64..40.0).to_radians();
+            let least = held.least_tilt(&fig, &data, &q, &free);
+            let can = held.can_level_within(&fig, &data, &q, &free, tol);
+            assert_eq!(can, least <= tol, "trial {trial}: least {least} tol {tol}");
+            if can {
+                yes += 1
+            } else {
+                no += 1
+            }
+        }
+        assert!(yes > 50 && no > 50, "{yes} {no}");
+    }
 }

@@ -469,7 +469,7 @@ impl Stage<'_> {
         for (h, pending) in &self.upright_ahead {
             if !h.upright_at(&self.world.held_pose(h, data))
                 && h.upright
-                    .is_some_and(|(_, tol)| h.least_tilt(self.figure, data, q, pending) > tol)
+                    .is_some_and(|(_, tol)| !h.can_level_within(self.figure, data, q, pending, tol))
             {
                 return false;
             }
