@@ -278,6 +278,8 @@ fn huge_numbers_are_refused_with_their_key() {
         assert_ne!(text, MINIMAL);
         let e = expect_err(&text, ErrorKind::Invalid, "too large");
         assert!(e.to_string().contains(key), "{e}");
+        // the number as the user wrote it, not three hundred digits
+        assert!(e.to_string().len() < 200, "{e}");
     }
 }
 

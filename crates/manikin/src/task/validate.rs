@@ -54,7 +54,7 @@ impl Ctx<'_> {
             Err(self.invalid(
                 key,
                 format!(
-                    "{v} is too large: a task's numbers (m, deg, kg, s, N m) are at most {MAX_MAGNITUDE:e} in size"
+                    "{v:e} is too large: a task's numbers (m, deg, kg, s, N m) are at most {MAX_MAGNITUDE:e} in size"
                 ),
             ))
         } else {
