@@ -12,6 +12,7 @@ import subprocess
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -224,3 +225,63 @@ def test_the_server_drops_idle_clients_and_keeps_serving(
         stop.set()
         server.join(timeout=10)
     assert not server.is_alive()
+
+
+def _tamper_page(page: Path, change: Callable[[dict[str, Any]], None]) -> None:
+    """Edits the result embedded in an exported page (as a file that reached the player
+    without ``manikin view`` would be), keeping the page's escaping of markup characters."""
+    html = page.read_text()
+    marker = '<script id="manikin-data" type="application/json">'
+    head, rest = html.split(marker, 1)
+    data, tail = rest.split("</script>", 1)
+    embedded = json.loads(data)
+    change(embedded)
+    text = json.dumps(embedded).replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    page.write_text(head + marker + text + "</script>" + tail)
+
+
+def _cut_glb(e: dict[str, Any]) -> None:
+    import base64
+
+    glb = base64.b64decode(e["glb_base64"])
+    e["glb_base64"] = base64.b64encode(glb[: len(glb) // 2]).decode()
+
+
+@pytest.mark.parametrize(
+    ("change", "needle"),
+    [
+        (lambda e: e["motion"]["frames"][3].__setitem__("q_deg", "x"), "`frames[3].q_deg` is string"),
+        (lambda e: e["motion"]["frames"][2]["q_deg"].pop(), "`frames[2].q_deg` has 38 values, not 39"),
+        (lambda e: e["motion"]["frames"][5].__setitem__("time_s", None), "`frames[5].time_s` is null"),
+        (lambda e: e["motion"]["frames"][1]["root"].__setitem__(2, "1.0"), '`frames[1].root` [2] is "1.0"'),
+        (lambda e: e["motion"].__setitem__("task", 7), "`task` is missing or not a string"),
+        (lambda e: e["motion"].__setitem__("version", 3), "version 3"),
+        (_cut_glb, "motion.glb is"),
+        (lambda e: e.__setitem__("glb_base64", "AAAA"), "not a binary glTF file"),
+    ],
+)
+def test_the_player_refuses_what_it_cannot_read_naming_the_key(
+    planned: Callable[[str], Path], tmp_path: Path, change: Callable[[dict[str, Any]], None], needle: str
+) -> None:
+    """The player checks what it is given itself (a page or files that did not come through
+    ``manikin view``): a tampered ``motion.json`` or a cut ``motion.glb`` is refused with a
+    message naming the key and what was expected, not a blank page or a script error."""
+    page = tmp_path / "page.html"
+    r = run_cli("view", str(planned("two-apertures")), "--export-html", str(page))
+    assert r.code == 0, r.err
+    _tamper_page(page, change)
+    p = _node("load-state.mjs", page.as_uri())
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out["state"] == "error", out
+    assert needle in out["message"], out
+    assert out["page_errors"] == [], out
+
+
+def test_the_player_still_loads_an_untouched_page(planned: Callable[[str], Path], tmp_path: Path) -> None:
+    page = tmp_path / "page.html"
+    assert run_cli("view", str(planned("two-apertures")), "--export-html", str(page)).code == 0
+    _tamper_page(page, lambda e: None)
+    p = _node("load-state.mjs", page.as_uri())
+    out = json.loads(p.stdout.strip().splitlines()[-1])
+    assert out["state"] == "ready", out
