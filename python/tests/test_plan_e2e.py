@@ -582,3 +582,20 @@ def test_a_plan_killed_while_writing_leaves_the_old_result_or_the_new(tmp_path: 
     assert _result_files(out) == new_files
     assert (out / "report" / "my-notes.txt").read_text() == "mine"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["new", "old", "out", "page.html"]
+
+
+def test_planning_into_the_working_folder_keeps_it(tmp_path: Path) -> None:
+    """``-o .`` from inside an earlier result: the result is replaced file by file there (the
+    folder a shell works in is not swapped away under it), and the folder is still the same."""
+    import os
+
+    task = Path(__file__).resolve().parents[2] / "crates/manikin/tests/data/reach-through-slot.toml"
+    d = tmp_path / "r"
+    assert run_cli("plan", str(task), "-o", str(d), "--quiet").code == 0
+    inode = os.stat(d).st_ino
+    before = (d / "motion.json").read_bytes()
+    r = run_cli("plan", str(task), "-o", ".", "--quiet", "--set", "motion.speed_scale=0.8", cwd=d)
+    assert r.code == 0, r.err
+    assert os.stat(d).st_ino == inode
+    assert (d / "motion.json").read_bytes() != before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]

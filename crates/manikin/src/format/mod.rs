@@ -382,9 +382,11 @@ fn remove_stale_staging(dir: &Path) {
 /// `renameat2` with `RENAME_EXCHANGE`), then the old result, now in the staging folder, removed.
 /// A write stopped at any point leaves `dir` with the old result or with the new one, never a
 /// mixture (and at worst a hidden staging folder beside it, removed by the next write). An
-/// earlier plan's `report/` goes with the old result: it would no longer match. Where the
+/// earlier plan's report files go with the old result (they would no longer match); what the
+/// user keeps in `report/` besides is copied along (`report_outputs` names the former). Where the
 /// exchange is not available (another system, a file system without it, `dir` a mount point),
-/// the files are replaced one by one ([`replace_files`]).
+/// where `dir` holds the working folder, or where no folder can be made beside it, the files
+/// are replaced one by one ([`replace_files`]).
 fn replace_dir(
     dir: &Path,
     files: &[(&str, Vec<u8>)],
@@ -394,7 +396,13 @@ fn replace_dir(
         path: dir.to_path_buf(),
         source,
     })?;
-    let Some(staging) = staging_dir(&dir) else {
+    // The folder a process works in (this one, and the shell that started it) is not swapped
+    // away under it: there, and where no staging folder can be made beside the result (a
+    // parent the user may not write), the files are replaced one by one.
+    let in_use = std::env::current_dir()
+        .and_then(std::fs::canonicalize)
+        .is_ok_and(|cwd| cwd.starts_with(&dir));
+    let Some(staging) = staging_dir(&dir).filter(|_| !in_use) else {
         return replace_files(&dir, files);
     };
     remove_stale_staging(&dir);
@@ -407,7 +415,9 @@ fn replace_dir(
         Ok(_) => std::fs::remove_file(&staging).map_err(io(&staging))?,
         Err(_) => {}
     }
-    std::fs::create_dir(&staging).map_err(io(&staging))?;
+    if std::fs::create_dir(&staging).is_err() {
+        return replace_files(&dir, files);
+    }
     for (k, (name, bytes)) in files.iter().enumerate() {
         let p = staging.join(name);
         let written = std::fs::OpenOptions::new()
