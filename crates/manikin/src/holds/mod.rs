@@ -309,16 +309,19 @@ impl Holds {
         cache: &mut HoldCache,
     ) -> bool {
         // The held limbs are evaluated below, once: from the closure a hit in the cache gives,
-        // else from their values in `q` before they are closed.
+        // else from their values in `q` before they are closed. A limb hanging from another
+        // (`nested`) has its key read from a whole pass after the limbs before it are closed.
         if cache.entries.is_empty() {
             cache.entries = vec![None; HOLD_CACHE_ENTRIES];
         }
-        if self.nested {
-            return self.close_cached_nested(figure, world_from_root, q, data, cache);
+        if !self.nested {
+            forward_kinematics_except(figure, world_from_root, q, data, &self.limb_joints);
         }
-        forward_kinematics_except(figure, world_from_root, q, data, &self.limb_joints);
         let mut ok = true;
         for (i, h) in self.holds.iter().enumerate() {
+            if self.nested {
+                forward_kinematics(figure, world_from_root, q, data);
+            }
             let key = cache_key(figure, h, q, data);
             let slot = cache.slot(i, &key);
             if let Some(e) = cache.entries[slot]
@@ -347,48 +350,6 @@ impl Holds {
             });
         }
         // (anything below a held limb that is not one of its joints follows it)
-        forward_kinematics(figure, world_from_root, q, data);
-        ok
-    }
-
-    /// [`Holds::close_cached`] for held limbs hanging from others: each limb's key read from a
-    /// whole pass after the limbs before it are closed.
-    fn close_cached_nested(
-        &self,
-        figure: &Figure,
-        world_from_root: &Transform,
-        q: &mut [f64],
-        data: &mut KinematicsData,
-        cache: &mut HoldCache,
-    ) -> bool {
-        let mut ok = true;
-        for (i, h) in self.holds.iter().enumerate() {
-            forward_kinematics(figure, world_from_root, q, data);
-            let key = cache_key(figure, h, q, data);
-            let slot = cache.slot(i, &key);
-            if let Some(e) = cache.entries[slot]
-                .as_ref()
-                .filter(|e| e.hold == i && e.key == key)
-            {
-                for (k, d) in h.limb.iter().enumerate() {
-                    q[d.index()] = e.out[k];
-                }
-                ok &= e.kept;
-                continue;
-            }
-            let kept = close_one(figure, h, q, data).is_ok();
-            ok &= kept;
-            let mut out = [0.0; MAX_LIMB_DOFS];
-            for (k, d) in h.limb.iter().enumerate() {
-                out[k] = q[d.index()];
-            }
-            cache.entries[slot] = Some(CacheEntry {
-                hold: i,
-                key,
-                out,
-                kept,
-            });
-        }
         forward_kinematics(figure, world_from_root, q, data);
         ok
     }
