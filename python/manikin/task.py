@@ -27,6 +27,22 @@ class Figure:
         """The default anthropometric human (de Leva 1996) for these body parameters."""
         return cls(_core.Figure.human(stature_m, mass_kg, sex))
 
+    @classmethod
+    def from_urdf(cls, path: str | Path) -> Figure:
+        """A figure read from a URDF file (revolute and continuous joints; see the README)."""
+        return cls._from_file(path, "urdf")
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path) -> Figure:
+        """A figure read from an MJCF (MuJoCo XML) file: the one body of its worldbody."""
+        return cls._from_file(path, "mjcf")
+
+    @classmethod
+    def _from_file(cls, path: str | Path, fmt: str) -> Figure:
+        if not Path(path).is_file():
+            raise TaskFileNotFoundError(f"cannot open figure file `{path}`: no such file", path)
+        return cls(_core.Figure.from_file(str(path), fmt))
+
     @property
     def link_names(self) -> list[str]:
         """Link names, parents first."""
@@ -126,7 +142,7 @@ class CheckReport:
 
 
 class TaskFileNotFoundError(_core.AssetError, FileNotFoundError):
-    """The task file does not exist (an :class:`manikin.AssetError` and a ``FileNotFoundError``)."""
+    """The task file or a figure file does not exist (an :class:`manikin.AssetError` and a ``FileNotFoundError``)."""
 
     def __init__(self, message: str, path: str | Path) -> None:
         super().__init__(message)

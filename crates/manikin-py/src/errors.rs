@@ -66,3 +66,9 @@ pub(crate) fn parse_error(msg: String) -> PyErr {
 pub(crate) fn bad_argument(msg: impl Into<String>) -> PyErr {
     ManikinError::new_err(msg.into())
 }
+
+/// The Python exception for a figure file that cannot be read: an `AssetError`, raised as
+/// `FileNotFoundError` too by the Python layer when the file is missing.
+pub(crate) fn import_error(e: manikin::import::ImportError) -> PyErr {
+    AssetError::new_err(e.to_string())
+}

@@ -79,6 +79,25 @@ impl Figure {
         Ok(Figure { inner })
     }
 
+    /// A figure read from a URDF (`format = "urdf"`) or MJCF (`"mjcf"`) file.
+    #[staticmethod]
+    fn from_file(path: std::path::PathBuf, format: &str) -> PyResult<Self> {
+        let format = match format {
+            "urdf" => manikin::import::Format::Urdf,
+            "mjcf" => manikin::import::Format::Mjcf,
+            other => {
+                return Err(bad_argument(format!(
+                    "format `{other}` is not \"urdf\" or \"mjcf\""
+                )))
+            }
+        };
+        let imported =
+            manikin::import::load_figure(&path, format).map_err(crate::errors::import_error)?;
+        Ok(Figure {
+            inner: imported.figure,
+        })
+    }
+
     /// Link names, parents first.
     #[getter]
     fn link_names(&self) -> Vec<String> {

@@ -77,6 +77,7 @@ pub mod format;
 pub mod geometry;
 pub mod holds;
 pub mod ids;
+pub mod import;
 pub mod kinematics;
 pub mod model;
 pub mod planner;

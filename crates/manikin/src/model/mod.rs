@@ -379,6 +379,12 @@ impl Figure {
         f
     }
 
+    /// The same figure standing with its root frame `height_m` above the floor.
+    pub fn with_standing_height(mut self, height_m: f64) -> Figure {
+        self.standing_height_m = height_m;
+        self
+    }
+
     /// The root link's world pose: the root pose, then the free root's DOFs at `q`.
     pub fn world_from_root_link(&self, root: &RootPose, q: &[f64]) -> Transform {
         let mut t = root.transform();

@@ -109,4 +109,7 @@ pub enum SceneError {
         /// What is wrong with it.
         reason: String,
     },
+    /// A figure file (URDF, MJCF) that is missing, unreadable, or describes no usable figure.
+    #[error("{0}")]
+    Figure(Box<crate::import::ImportError>),
 }

@@ -265,7 +265,7 @@ fn parse_error(text: &str, file: &str, e: &toml::de::Error) -> TaskError {
 
 /// Validates a parsed task file and builds its problem and settings.
 fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result<Task, TaskError> {
-    let (figure, body) = figure_of(ctx, &spec)?;
+    let (figure, made) = figure_of(ctx, &spec, base)?;
     // Standing (both feet held) unless the figure walks; the pelvis's own DOFs (the free root)
     // move only when something holds the figure up.
     let sequence = !spec.moves.is_empty();
@@ -312,7 +312,7 @@ fn resolve(ctx: &Ctx, spec: TaskFile, base: &Path, default_name: &str) -> Result
     let [x, y] = start_root.position_m;
     let mut landmarks = landmarks::Landmarks::of(&figure, x, y, heading.to_radians());
     let scene = validate::scene_of(ctx, &spec, &figure, &mut landmarks, base)?;
-    let model = strength::model_of(ctx, &spec.strength, &figure, &body)?;
+    let model = strength::model_of(ctx, &spec.strength, &figure, &made)?;
     let ends = ends::ends_of(ctx, &spec, &figure, &scene, &landmarks, &model, stands)?;
     let branches = branches_of(&spec, &figure);
     let name = spec
@@ -410,13 +410,55 @@ fn lattices_fit(ctx: &Ctx, problem: &Problem, settings: &Settings) -> Result<(),
     ))
 }
 
-/// The figure of `[figure]` and its body parameters.
-fn figure_of(ctx: &Ctx, spec: &TaskFile) -> Result<(Figure, BodyParameters), TaskError> {
+/// What a task's figure is made from.
+pub(super) enum Made {
+    /// The default human of these body parameters.
+    Human(BodyParameters),
+    /// A figure file, with its joints' torque limits (per DOF) and where they come from.
+    File {
+        /// Per DOF, the file's torque limit (N m).
+        effort_nm: Vec<Option<f64>>,
+        /// The limits' source.
+        source: &'static str,
+    },
+}
+
+/// The figure of `[figure]`: the default human, or a URDF or MJCF file (relative to `base`).
+fn figure_of(ctx: &Ctx, spec: &TaskFile, base: &Path) -> Result<(Figure, Made), TaskError> {
+    use crate::import::Format;
+    let file = match (&spec.figure.urdf, &spec.figure.mjcf) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.invalid(
+                "figure.mjcf",
+                "give one of `figure.urdf` and `figure.mjcf`, not both",
+            ))
+        }
+        (Some(u), None) => Some(("figure.urdf", u, Format::Urdf)),
+        (None, Some(m)) => Some(("figure.mjcf", m, Format::Mjcf)),
+        (None, None) => None,
+    };
+    if let Some((key, name, format)) = file {
+        let imported =
+            crate::import::load_figure(&base.join(name), format).map_err(|e| TaskError::Asset {
+                file: ctx.file.to_string(),
+                location: ctx.loc(key),
+                key: key.to_string(),
+                source: Box::new(crate::scene::SceneError::Figure(Box::new(e))),
+            })?;
+        return Ok((
+            imported.figure,
+            Made::File {
+                effort_nm: imported.effort_nm,
+                source: imported.effort_source,
+            },
+        ));
+    }
     if spec.figure.model != "human" {
         return Err(ctx.invalid(
             "figure.model",
             format!(
-                "unknown figure model `{}`; the only model is \"human\"",
+                "unknown figure model `{}`; the model is \"human\" (or give figure.urdf or \
+                 figure.mjcf)",
                 spec.figure.model
             ),
         ));
@@ -442,7 +484,7 @@ fn figure_of(ctx: &Ctx, spec: &TaskFile) -> Result<(Figure, BodyParameters), Tas
         }
         _ => ctx.invalid("figure", e.to_string()),
     })?;
-    Ok((figure, body))
+    Ok((figure, Made::Human(body)))
 }
 
 /// The branches: the figure's default grouping with the task's `[[grouping.branch]]` entries

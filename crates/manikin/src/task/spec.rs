@@ -222,7 +222,7 @@ pub struct TaskMeta {
     pub description: Option<String>,
 }
 
-/// `[figure]`: the default human's parameters.
+/// `[figure]`: the default human's parameters, or a figure file (URDF or MJCF).
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FigureSpec {
@@ -243,6 +243,15 @@ pub struct FigureSpec {
     /// for a figure whose root moves over the floor (a walk), and with `standing = false`.
     #[serde(default = "FigureSpec::default_standing")]
     pub standing: bool,
+    /// A URDF file to read the figure from instead of the default human (relative to the task
+    /// file's folder). Revolute and continuous joints are its DOFs; see the README's "Figures
+    /// from URDF and MJCF" for what is read. `stature_m`, `mass_kg` and `sex` are then unused.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// An MJCF (MuJoCo XML) file to read the figure from: the one body of its `<worldbody>`;
+    /// hinge and ball joints are its DOFs (relative to the task file's folder).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mjcf: Option<String>,
 }
 
 impl FigureSpec {
@@ -271,6 +280,8 @@ impl Default for FigureSpec {
             mass_kg: Self::default_mass(),
             sex: Self::default_sex(),
             standing: Self::default_standing(),
+            urdf: None,
+            mjcf: None,
         }
     }
 }

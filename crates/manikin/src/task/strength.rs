@@ -6,10 +6,10 @@
 
 use super::spec;
 use super::validate::Ctx;
-use super::TaskError;
+use super::{Made, TaskError};
 use crate::collision::Held;
 use crate::geometry::Vec3;
-use crate::model::{BodyParameters, Figure};
+use crate::model::Figure;
 use crate::planner::{Projection, StrengthWeights};
 use crate::scene::Scene;
 use crate::strength::{held_loads, Curve, Load, StrengthModel};
@@ -56,13 +56,14 @@ pub(super) fn strength_of(
     })
 }
 
-/// The capacities: the default human's at `percentile`, with the task's `[[strength.capacity]]`
-/// curves in place of the DOF directions they name.
+/// The capacities: the default human's at `percentile` (a figure file's: its joints' torque
+/// limits, the same in both directions, at every percentile), with the task's
+/// `[[strength.capacity]]` curves in place of the DOF directions they name.
 pub(super) fn model_of(
     ctx: &Ctx,
     spec: &spec::StrengthSpec,
     figure: &Figure,
-    body: &BodyParameters,
+    made: &Made,
 ) -> Result<StrengthModel, TaskError> {
     let percentile = ctx.finite("strength.percentile", spec.percentile)?;
     if !(percentile > 0.0 && percentile < 100.0) {
@@ -71,8 +72,28 @@ pub(super) fn model_of(
             format!("{percentile} is not a percentile; use a number between 0 and 100 (exclusive)"),
         ));
     }
-    let mut model =
-        StrengthModel::default_human(figure, body.sex, body.mass_kg, body.stature_m, percentile);
+    let mut model = match made {
+        Made::Human(body) => {
+            StrengthModel::default_human(figure, body.sex, body.mass_kg, body.stature_m, percentile)
+        }
+        Made::File { effort_nm, source } => {
+            let mut m = StrengthModel::none(figure);
+            for (i, e) in effort_nm.iter().enumerate() {
+                if let Some(peak_nm) = e {
+                    let curve = Curve {
+                        peak_nm: *peak_nm,
+                        c2: 0.0,
+                        c3_rad: 0.0,
+                        source,
+                    };
+                    let d = crate::ids::DofId::from_index(i);
+                    m.set(d, true, curve.clone());
+                    m.set(d, false, curve);
+                }
+            }
+            m
+        }
+    };
     for (i, c) in spec.capacity.iter().enumerate() {
         let key = format!("strength.capacity[{i}]");
         let d = figure.dof_by_name(&c.dof).ok_or_else(|| {
@@ -104,7 +125,9 @@ pub(super) fn model_of(
             }
         }
     }
-    model.percentile = Some(percentile);
+    if matches!(made, Made::Human(_)) {
+        model.percentile = Some(percentile);
+    }
     Ok(model)
 }
 
