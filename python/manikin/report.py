@@ -216,7 +216,8 @@ def summary_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
     rows += quality_lines(motion)
     s = motion.get("strength") or {}
     if s:
-        text = f"percentile {s['percentile']:g}, enforced {'yes' if s['enforced'] else 'no'}"
+        of = "the figure file's limits" if s["percentile"] is None else f"percentile {s['percentile']:g}"
+        text = f"{of}, enforced {'yes' if s['enforced'] else 'no'}"
         if s.get("peak"):
             pk = s["peak"]
             text += f"; peak {100 * pk['utilization']:.1f} % ({pk['dof']}, frame {pk['frame']})"
@@ -328,6 +329,14 @@ def ergonomics_lines(motion: dict[str, Any]) -> list[tuple[str, str]]:
     """The ergonomics figures of ``motion.json`` as (label, text) rows (none in a file planned
     before manikin wrote them)."""
     e = motion.get("ergonomics")
+    if not e and not (motion.get("figure") or {}).get("body"):
+        return [
+            (
+                "ergonomics",
+                "none: the figure is not manikin's anthropometric human (RULA, REBA, the low back, "
+                "balance and population strength are scored for the human only)",
+            )
+        ]
     if not e:
         return [("ergonomics", "none in this motion.json (planned before manikin wrote them): plan it again")]
     rows: list[tuple[str, str]] = []

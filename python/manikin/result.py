@@ -143,7 +143,8 @@ _FIELDS: dict[str, list[tuple[str, Callable[[Any], bool], str]]] = {
         ),
     ],
     "strength": [
-        ("percentile", _number, "a finite number"),
+        # null for a figure from a file: its torque limits are the file's, not a population's
+        ("percentile", lambda x: x is None or _number(x), "null or a finite number"),
         ("enforced", lambda x: isinstance(x, bool), "true or false"),
         ("frames_over_capacity", _is_int, "an integer"),
         (

@@ -230,7 +230,11 @@ pub fn default_grouping(figure: &Figure) -> Vec<BranchSpec> {
 /// A grouping of any figure from its tree (DESIGN 5): branch b0 runs from the root to the first
 /// link with more than one child; every other branch from a branching link's child to the next
 /// branching link or a leaf, in depth-first order; each joint's DOFs form one group (split into
-/// runs of at most [`MAX_GROUP_DOFS`]). Branches are named after their first link.
+/// runs of at most [`MAX_GROUP_DOFS`]), and consecutive one-DOF joints pair up into two-DOF
+/// groups (a robot's shoulder of three one-DOF joints plans as the human's two- and three-DOF
+/// groups do, rather than as a chain of one-DOF groups, each fixed along the path of the one
+/// before it, that a reach through an opening rarely gets through). Branches are named after
+/// their first link.
 pub fn tree_grouping(figure: &Figure) -> Vec<BranchSpec> {
     let links = figure.links();
     let mut children: Vec<Vec<LinkId>> = vec![Vec::new(); links.len()];
@@ -254,10 +258,15 @@ pub fn tree_grouping(figure: &Figure) -> Vec<BranchSpec> {
     // Each entry: the first link of a branch; a branch follows single children.
     let mut stack = vec![figure.root()];
     while let Some(first) = stack.pop() {
-        let mut groups = Vec::new();
+        let mut groups: Vec<Vec<String>> = Vec::new();
         let mut cur = first;
         loop {
-            groups.extend(groups_of(cur));
+            for g in groups_of(cur) {
+                match groups.last_mut() {
+                    Some(last) if last.len() == 1 && g.len() == 1 => last.extend(g),
+                    _ => groups.push(g),
+                }
+            }
             match children[cur.index()].as_slice() {
                 [only] => cur = *only,
                 many => {

@@ -259,7 +259,9 @@ pub fn motion_json(problem: &Problem, settings: &Settings, result: &PlanResult) 
         ergonomics: result
             .motion
             .as_ref()
-            .filter(|m| !m.frames.is_empty())
+            // (RULA, REBA, the low back and population strength score the human's body; a
+            // figure from a file has none)
+            .filter(|m| !m.frames.is_empty() && problem.figure.body().is_some())
             .map(|m| crate::ergonomics::ergonomics(problem, m)),
         gait: result.motion.as_ref().and_then(|m| m.gait.as_deref()),
         statistics: &result.stats,

@@ -487,10 +487,56 @@ pub(crate) fn cylinder_points(radius: f64, half_height: f64, pose: &Transform) -
     pts
 }
 
-/// The convex hull's corners of a set of points (a mesh's vertices).
+/// Directions whose extreme points a mesh's simplified hull keeps.
+const HULL_DIRECTIONS: usize = 96;
+
+/// The corners of a convex polytope that contains a set of points (a mesh's vertices), with at
+/// most [`HULL_DIRECTIONS`] of them: a robot's STL has thousands of vertices, whose exact hull
+/// makes every distance query walk hundreds of corners. The points extreme along directions
+/// spread evenly over the sphere (a Fibonacci lattice) span a hull inside the exact one; it is
+/// then scaled about its centroid just enough to contain every point, so that it still contains
+/// the mesh (a motion free for it is free for the mesh), larger by the few millimetres the
+/// scaling adds.
 pub(crate) fn hull_points(points: &[Vec3]) -> Vec<[f64; 3]> {
-    let (v, _) = parry3d_f64::transformation::convex_hull(points);
-    v.into_iter().map(|p| p.to_array()).collect()
+    let (exact, _) = parry3d_f64::transformation::convex_hull(points);
+    if exact.len() <= HULL_DIRECTIONS {
+        return exact.into_iter().map(|p| p.to_array()).collect();
+    }
+    let n = HULL_DIRECTIONS;
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut keep: Vec<usize> = (0..n)
+        .filter_map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            let a = golden * i as f64;
+            let d = Vec3::new(r * a.cos(), r * a.sin(), z);
+            (0..exact.len()).max_by(|&x, &y| exact[x].dot(d).total_cmp(&exact[y].dot(d)))
+        })
+        .collect();
+    keep.sort_unstable();
+    keep.dedup();
+    let few: Vec<Vec3> = keep.iter().map(|&i| exact[i]).collect();
+    let (corners, faces) = parry3d_f64::transformation::convex_hull(&few);
+    let c = corners.iter().copied().sum::<Vec3>() / corners.len() as f64;
+    // Each face's plane n.(x - c) <= h (h > 0: c is inside); a point needs scale n.(p - c) / h.
+    let mut scale = 1.0_f64;
+    for f in &faces {
+        let (a, b, d) = (corners[f[0] as usize], corners[f[1] as usize], corners[f[2] as usize]);
+        let normal = (b - a).cross(d - a).normalize_or_zero();
+        let h = normal.dot(a - c);
+        if h <= 1e-12 {
+            continue;
+        }
+        for p in &exact {
+            scale = scale.max(normal.dot(*p - c) / h);
+        }
+    }
+    // A hair more, so that rounding leaves no point outside.
+    let scale = scale * (1.0 + 1e-9);
+    corners
+        .into_iter()
+        .map(|p| (c + (p - c) * scale).to_array())
+        .collect()
 }
 
 /// The corners of a net circumscribed about an ellipsoid of these semi-axes, placed by `pose`.
