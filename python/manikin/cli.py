@@ -653,6 +653,22 @@ def _cmd_schema(args: argparse.Namespace) -> int:
     return exitcodes.OK
 
 
+def _cmd_urdf(args: argparse.Namespace) -> int:
+    task = Task.load(args.task, _overrides(args.set))
+    try:
+        written = task.figure.to_urdf(args.output, force=args.force)
+    except FileExistsError as e:
+        raise _ExitError(
+            f"{str(e).split(';')[0]}; pass --force to replace them (nothing was written)",
+            exitcodes.OUTPUT_EXISTS,
+        ) from None
+    meshes = len(written) - 1
+    Console(highlight=False).print(
+        f"wrote {_t(written[0])}" + (f" and {meshes} mesh files in {_t(written[1].parent)}" if meshes else "")
+    )
+    return exitcodes.OK
+
+
 def _error_code(e: BaseException) -> int:
     return exitcodes.of_error(e)
 
@@ -798,6 +814,20 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--markdown", action="store_true", help="the reference page instead of the schema")
     sc.add_argument("--force", action="store_true", help="with -o: replace FILE if it exists")
     sc.set_defaults(func=_cmd_schema)
+    u = sub.add_parser(
+        "urdf",
+        help="write the task's figure as URDF",
+        description="Write the task's figure (the human of its [figure] table, or the figure file it "
+        "reads) as URDF, for Pinocchio, MoveIt or MuJoCo: every DOF a URDF joint, the same joint "
+        "centres, axes, limits and masses; convex hulls as STL files in FILE's folder (<stem>_meshes).",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    u.add_argument("task", metavar="TASK", help="task file (TOML)")
+    u.add_argument("-o", "--output", metavar="FILE", required=True, help="the URDF file to write")
+    u.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a task key, dotted")
+    u.add_argument("--force", action="store_true", help="replace FILE and its meshes if they exist")
+    u.set_defaults(func=_cmd_urdf)
     r.add_argument("dir", metavar="DIR", help="result directory (written by manikin plan)")
     r.add_argument("-o", "--output", metavar="OUT", help="report folder (default DIR/report)")
     r.set_defaults(func=_cmd_report)

@@ -43,6 +43,30 @@ class Figure:
             raise TaskFileNotFoundError(f"cannot open figure file `{path}`: no such file", path)
         return cls(_core.Figure.from_file(str(path), fmt))
 
+    def to_urdf(self, path: str | Path, force: bool = False) -> list[Path]:
+        """Writes the figure as URDF to ``path`` (its convex hulls as STL files in the folder
+        ``<stem>_meshes`` beside it), for Pinocchio, MoveIt or MuJoCo; returns the files written.
+        Refuses to replace existing files unless ``force``."""
+        out = Path(path)
+        mesh_dir = f"{out.stem}_meshes"
+        text, meshes = self._inner.urdf(mesh_dir)
+        files = [(out, text.encode())] + [(out.parent / n, b) for n, b in meshes]
+        if not force:
+            there = [str(p) for p, _ in files if p.exists() or p.is_symlink()]
+            if there:
+                raise FileExistsError(
+                    f"{there[0]} exists ({len(there)} of the {len(files)} files would be replaced); "
+                    "choose another path or pass force"
+                )
+        written = []
+        for p, data in files:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            tmp = p.with_name(p.name + ".part")
+            tmp.write_bytes(data)
+            tmp.replace(p)
+            written.append(p)
+        return written
+
     @property
     def link_names(self) -> list[str]:
         """Link names, parents first."""
@@ -72,6 +96,11 @@ class Figure:
     def centers_of_mass(self) -> FloatArray:
         """Centres of mass in each link's frame (n_links, 3), metres."""
         return self._inner.centers_of_mass()
+
+    @property
+    def tips(self) -> FloatArray:
+        """Each link's reference point in its frame (n_links, 3): where its targets are placed."""
+        return self._inner.tips()
 
     @property
     def allowed_pairs(self) -> list[tuple[str, str]]:
@@ -142,7 +171,8 @@ class CheckReport:
 
 
 class TaskFileNotFoundError(_core.AssetError, FileNotFoundError):
-    """The task file or a figure file does not exist (an :class:`manikin.AssetError` and a ``FileNotFoundError``)."""
+    """The task file or a figure file does not exist (an :class:`manikin.AssetError` and a
+    ``FileNotFoundError``)."""
 
     def __init__(self, message: str, path: str | Path) -> None:
         super().__init__(message)

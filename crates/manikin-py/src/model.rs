@@ -98,6 +98,20 @@ impl Figure {
         })
     }
 
+    /// The figure as URDF text, and the mesh files it names (`mesh_dir/...`, STL bytes).
+    fn urdf<'py>(
+        &self,
+        py: Python<'py>,
+        mesh_dir: &str,
+    ) -> (String, Vec<(String, Bound<'py, pyo3::types::PyBytes>)>) {
+        let (text, files) = manikin::format::urdf::to_urdf(&self.inner, mesh_dir);
+        let files = files
+            .into_iter()
+            .map(|(n, b)| (n, pyo3::types::PyBytes::new(py, &b)))
+            .collect();
+        (text, files)
+    }
+
     /// Link names, parents first.
     #[getter]
     fn link_names(&self) -> Vec<String> {

@@ -12,6 +12,7 @@ pub mod csv;
 pub mod glb;
 pub mod motion;
 pub mod shapes;
+pub mod urdf;
 
 use std::path::{Path, PathBuf};
 

@@ -175,7 +175,7 @@ pub fn figure_from_mjcf(text: &str, path: &Path) -> Result<Imported, ImportError
         }
     }
     let model = top.attribute("model").unwrap_or("mjcf");
-    figure_of(model, &bodies, path, SOURCE)
+    figure_of(model, &bodies, Vec::new(), path, SOURCE)
 }
 
 /// The 1-based line of a node.
@@ -533,7 +533,16 @@ fn body_of(
                 .unwrap_or(DEFAULT_DENSITY),
             None => DEFAULT_DENSITY,
         };
-        if let Some((m, c)) = mass_of(&shape, density) {
+        // A cylinder's and an ellipsoid's mass from their own volume, not their hulls'.
+        let exact = match attr(r, g, class, "type").as_deref() {
+            Some("cylinder") | Some("ellipsoid") => exact_volume(r, g, class)?,
+            _ => None,
+        };
+        let own = match exact {
+            Some((v, c)) => Some((v * density, c)),
+            None => mass_of(&shape, density),
+        };
+        if let Some((m, c)) = own {
             let m = mass.unwrap_or(m).max(0.0);
             geom_mass += m;
             geom_moment += c * m;
@@ -712,4 +721,35 @@ fn geom_of(
     };
     let collides = flag("contype")? != 0 || flag("conaffinity")? != 0;
     Ok(Some((shape, collides)))
+}
+
+/// The volume (m3) and centre of a cylinder or ellipsoid geom, in its body's frame.
+fn exact_volume(
+    r: &Reader,
+    g: Node,
+    class: Option<&str>,
+) -> Result<Option<(f64, Vec3)>, ImportError> {
+    let size = match attr(r, g, class, "size") {
+        Some(s) => numbers(r, &s, "geom size")?,
+        None => return Ok(None),
+    };
+    let pi = std::f64::consts::PI;
+    let fromto = match attr(r, g, class, "fromto") {
+        Some(s) => match numbers(r, &s, "fromto")?[..] {
+            [a, b, c, d, e, f] => Some((Vec3::new(a, b, c), Vec3::new(d, e, f))),
+            _ => None,
+        },
+        None => None,
+    };
+    let at = pose(r, g, class)?.translation;
+    Ok(
+        match (attr(r, g, class, "type").as_deref(), &size[..], fromto) {
+            (Some("cylinder"), [rad, ..], Some((a, b))) => {
+                Some((pi * rad * rad * (b - a).length(), (a + b) * 0.5))
+            }
+            (Some("cylinder"), [rad, half, ..], None) => Some((pi * rad * rad * 2.0 * half, at)),
+            (Some("ellipsoid"), [a, b, c, ..], _) => Some((4.0 / 3.0 * pi * a * b * c, at)),
+            _ => None,
+        },
+    )
 }

@@ -198,6 +198,7 @@ impl Part {
 pub(crate) fn figure_of(
     name: &str,
     bodies: &[Body],
+    root_dofs: Vec<DofSpec>,
     path: &Path,
     effort_source: &'static str,
 ) -> Result<Imported, ImportError> {
@@ -284,7 +285,7 @@ pub(crate) fn figure_of(
         }
         host.push((part, part_from_body));
     }
-    build(name, parts, path, effort_source)
+    build(name, parts, root_dofs, path, effort_source)
 }
 
 /// The hinges in runs that share an anchor, at most three each.
@@ -307,6 +308,7 @@ fn runs_of(hinges: &[Hinge]) -> Vec<&[Hinge]> {
 fn build(
     name: &str,
     parts: Vec<Part>,
+    root_dofs: Vec<DofSpec>,
     path: &Path,
     effort_source: &'static str,
 ) -> Result<Imported, ImportError> {
@@ -333,6 +335,13 @@ fn build(
     );
     let mut efforts = Vec::new();
     let mut rest = Vec::new();
+    if !root_dofs.is_empty() {
+        for d in &root_dofs {
+            efforts.push(None);
+            rest.push((d.name.clone(), 0.0_f64.clamp(d.lower_rad, d.upper_rad)));
+        }
+        fb.free_root("root", root_dofs).map_err(invalid)?;
+    }
     for (i, p) in parts.iter().enumerate().skip(1) {
         let parent = p.parent.map(|k| parts[k].name.clone()).unwrap_or_default();
         for (d, e) in p.dofs.iter().zip(&p.efforts) {
@@ -521,7 +530,11 @@ pub(crate) fn hull_points(points: &[Vec3]) -> Vec<[f64; 3]> {
     // Each face's plane n.(x - c) <= h (h > 0: c is inside); a point needs scale n.(p - c) / h.
     let mut scale = 1.0_f64;
     for f in &faces {
-        let (a, b, d) = (corners[f[0] as usize], corners[f[1] as usize], corners[f[2] as usize]);
+        let (a, b, d) = (
+            corners[f[0] as usize],
+            corners[f[1] as usize],
+            corners[f[2] as usize],
+        );
         let normal = (b - a).cross(d - a).normalize_or_zero();
         let h = normal.dot(a - c);
         if h <= 1e-12 {

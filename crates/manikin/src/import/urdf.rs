@@ -13,6 +13,8 @@
 //! - `package://NAME/rest` is looked up in the folders above the URDF file: the first one named
 //!   `NAME`, or holding a folder `NAME`. `file://` URIs and relative paths are taken as paths
 //!   (relative to the URDF's folder).
+//! - A root link without mass or geometry moved by prismatic or revolute joints at its origin
+//!   (up to six, as `manikin urdf` writes the human's pelvis) gives the figure a free root.
 //! - Masses and centres of mass from `<inertial>`; `<limit effort>` as the torque limit.
 
 use std::collections::HashMap;
@@ -95,6 +97,32 @@ pub fn figure_from_urdf(text: &str, path: &Path) -> Result<Imported, ImportError
             _ => break,
         }
     }
+    // An empty root moved by joints at its own origin (a free root, as manikin writes its human's
+    // pelvis): those joints are the figure's free root DOFs, on the first link with a body.
+    let mut root_dofs = Vec::new();
+    loop {
+        let l = &robot.links[root];
+        let empty = l.collision.is_empty() && l.visual.is_empty() && l.inertial.mass.value <= 1e-5;
+        let [j] = children[root][..] else { break };
+        let joint = &robot.joints[j];
+        let at_origin = joint.origin.xyz.0 == [0.0; 3] && joint.origin.rpy.0 == [0.0; 3];
+        let kind = match joint.joint_type {
+            urdf_rs::JointType::Prismatic => crate::model::DofKind::Prismatic,
+            urdf_rs::JointType::Revolute => crate::model::DofKind::Revolute,
+            _ => break,
+        };
+        if !(empty && at_origin) || root_dofs.len() == 6 {
+            break;
+        }
+        root_dofs.push(crate::model::DofSpec {
+            name: joint.name.clone(),
+            axis: Vec3::from_array(joint.axis.xyz.0),
+            lower_rad: joint.limit.lower,
+            upper_rad: joint.limit.upper,
+            kind,
+        });
+        root = link_index[joint.child.link.as_str()];
+    }
     let base = path.parent().unwrap_or(Path::new("."));
     let mut bodies = Vec::new();
     let mut body_of: Vec<Option<usize>> = vec![None; robot.links.len()];
@@ -140,7 +168,7 @@ pub fn figure_from_urdf(text: &str, path: &Path) -> Result<Imported, ImportError
             ));
         }
     }
-    figure_of(&robot.name, &bodies, path, SOURCE)
+    figure_of(&robot.name, &bodies, root_dofs, path, SOURCE)
 }
 
 /// The frame and hinges a URDF joint gives its child body.
