@@ -21,7 +21,7 @@
 //!   (URDF `fixed`, MJCF a body without joints) is merged into the link it hangs from.
 //!
 //! Collision geometry: spheres, boxes and capsules are kept exact; a cylinder becomes the
-//! convex prism of a 24-gon circumscribed about it, an ellipsoid the convex hull of a
+//! convex prism of a 32-gon circumscribed about it, an ellipsoid the convex hull of a
 //! circumscribed latitude-longitude net, and a mesh its convex hull (all three contain the
 //! shape, so a motion free for them is free for it). Masses come from the files' inertial
 //! elements, or (MJCF) from the geoms' volumes and density. The rest posture is q = 0, each DOF
@@ -476,24 +476,13 @@ pub(crate) fn transformed(s: &Shape, t: &Transform) -> Shape {
     }
 }
 
-/// Sides of the polygon that stands for a cylinder's circle.
-const CYLINDER_SIDES: usize = 24;
-
-/// The corners of a prism circumscribed about a cylinder along the local Z axis of `pose`.
+/// The corners of a prism circumscribed about a cylinder along the local Z axis of `pose`
+/// (the prism the glTF writer draws a cylinder as).
 pub(crate) fn cylinder_points(radius: f64, half_height: f64, pose: &Transform) -> Vec<[f64; 3]> {
-    let n = CYLINDER_SIDES;
-    let r = radius / (std::f64::consts::PI / n as f64).cos();
-    let mut pts = Vec::with_capacity(2 * n);
-    for z in [-half_height, half_height] {
-        for k in 0..n {
-            let a = std::f64::consts::TAU * k as f64 / n as f64;
-            pts.push(
-                pose.transform_point(Vec3::new(r * a.cos(), r * a.sin(), z))
-                    .to_array(),
-            );
-        }
-    }
-    pts
+    crate::format::shapes::cylinder_prism(radius, half_height)
+        .into_iter()
+        .map(|p| pose.transform_point(Vec3::from_array(p)).to_array())
+        .collect()
 }
 
 /// Directions whose extreme points a mesh's simplified hull keeps.
@@ -504,8 +493,9 @@ const HULL_DIRECTIONS: usize = 96;
 /// makes every distance query walk hundreds of corners. The points extreme along directions
 /// spread evenly over the sphere (a Fibonacci lattice) span a hull inside the exact one; it is
 /// then scaled about its centroid just enough to contain every point, so that it still contains
-/// the mesh (a motion free for it is free for the mesh), larger by the few millimetres the
-/// scaling adds.
+/// the mesh (a motion free for it is free for the mesh). The price is room: on the 24 meshes of
+/// Unitree's G1 the simplified hulls have a median 25 % (at most 72 %) more volume than the
+/// exact ones, while a distance query walks 96 corners instead of a median 696.
 pub(crate) fn hull_points(points: &[Vec3]) -> Vec<[f64; 3]> {
     let (exact, _) = parry3d_f64::transformation::convex_hull(points);
     if exact.len() <= HULL_DIRECTIONS {
