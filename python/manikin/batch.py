@@ -17,7 +17,6 @@ import json
 import math
 import os
 import re
-import tempfile
 import time
 import tomllib
 from collections.abc import Callable, Iterable
@@ -28,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from manikin import _core, exitcodes
+from manikin.files import write_atomic
 
 JOB_FORMAT = "manikin.job"
 """The ``format`` of a job record."""
@@ -62,16 +62,21 @@ class Job:
 
 _NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,63}")
 
+NAME_RULE = "1 to 64 letters, digits, `_`, `-` or `.`, not starting with `.` or `-`, and not `jobs`"
+"""What a job's (and a family member's) name may be: the name of its result folder."""
+
+
+def valid_name(name: str) -> bool:
+    """Whether ``name`` can name a result folder of a batch (:data:`NAME_RULE`)."""
+    return bool(_NAME.fullmatch(name)) and name != "jobs"
+
 
 def check_names(jobs: list[Job]) -> None:
     """Refuses names that cannot be a folder of their own, and names used twice."""
     seen: set[str] = set()
     for j in jobs:
-        if not _NAME.fullmatch(j.name) or j.name == "jobs":
-            raise BatchError(
-                f"job name `{j.name}` cannot name a result folder: 1 to 64 letters, digits, `_`, `-` or "
-                "`.`, not starting with `.` or `-`, and not `jobs`"
-            )
+        if not valid_name(j.name):
+            raise BatchError(f"job name `{j.name}` cannot name a result folder: {NAME_RULE}")
         if j.name in seen:
             raise BatchError(f"job name `{j.name}` is used twice")
         seen.add(j.name)
@@ -93,20 +98,6 @@ def read_record(out: Path, job: Job) -> dict[str, Any] | None:
     if rec.get("result") and not (out / job.name / "motion.json").is_file():
         return None
     return rec
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def _summary(motion: dict[str, Any]) -> dict[str, Any]:
@@ -186,7 +177,7 @@ def run_job(job: Job, out: str) -> dict[str, Any]:
         )
     rec["wall_s"] = round(time.perf_counter() - started, 3)
     rec["cpu_s"] = round(time.process_time() - cpu0, 3)
-    _write_atomic(record_path(root, job), json.dumps(rec, indent=2, allow_nan=False, default=str) + "\n")
+    write_atomic(record_path(root, job), json.dumps(rec, indent=2, allow_nan=False, default=str) + "\n")
     return rec
 
 
@@ -388,9 +379,9 @@ def _csv_cell(v: Any) -> str:
 def write_table(out: Path, stem: str, head: dict[str, Any], rows: list[dict[str, Any]]) -> list[Path]:
     """``out/STEM.json`` (``head`` and the rows) and ``out/STEM.csv`` (the rows), each atomically."""
     js = out / f"{stem}.json"
-    _write_atomic(js, json.dumps({**head, "rows": rows}, indent=2, allow_nan=False) + "\n")
+    write_atomic(js, json.dumps({**head, "rows": rows}, indent=2, allow_nan=False) + "\n")
     cols = list(rows[0].keys()) if rows else []
     lines = [",".join(cols)] + [",".join(_csv_cell(r.get(c)) for c in cols) for r in rows]
     cs = out / f"{stem}.csv"
-    _write_atomic(cs, "\n".join(lines) + "\n")
+    write_atomic(cs, "\n".join(lines) + "\n")
     return [js, cs]

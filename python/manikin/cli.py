@@ -677,6 +677,18 @@ def _print_error(msg: str) -> None:
     Console(stderr=True, highlight=False).print(f"[red]error[/red]: {_t(msg)}", markup=True)
 
 
+def _command(sub: Any, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    """A subcommand's parser, with the exit-code table as its epilog."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        name,
+        help=help,
+        description=description,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    return parser
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``manikin`` command."""
     p = _Parser(
@@ -687,13 +699,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"manikin {_core.__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    c = sub.add_parser(
+    c = _command(
+        sub,
         "check",
         help="validate a task and explain it",
         description="Validate task files: the figure, scene, branches and groups, and whether the start "
         "and goal are valid (joint limits, collisions, reached targets).",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     c.add_argument("tasks", nargs="+", metavar="TASK", help="task file(s) (TOML)")
     c.add_argument(
@@ -704,15 +715,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--json", action="store_true", help="print the report as JSON")
     c.set_defaults(func=_cmd_check)
-    pl = sub.add_parser(
+    pl = _command(
+        sub,
         "plan",
         help="plan a task and write the motion",
         description="Plan a collision-free motion for a task (Ching & Badler's Control algorithm) "
         "and write motion.json, motion.glb, motion.bvh, motion.csv and timing.json into the output "
         "directory. A directory holding files manikin did not write is refused: nothing is "
         "overwritten silently.",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     pl.add_argument("task", metavar="TASK", help="task file (TOML)")
     pl.add_argument("-o", "--output", required=True, metavar="DIR", help="result directory")
@@ -733,14 +743,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     pl.add_argument("--quiet", action="store_true", help="no progress bars or summary")
     pl.set_defaults(func=_cmd_plan)
-    v = sub.add_parser(
+    v = _command(
+        sub,
         "view",
         help="play a result in the browser",
         description="Serve the browser player and a result directory's motion.glb and motion.json on "
         "127.0.0.1 (a free port unless --port), opening the browser where there is one; or, with "
         "--export-html, write one self-contained HTML file that plays the result offline from disk.",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     v.add_argument("dir", metavar="DIR", help="result directory (written by manikin plan)")
     v.add_argument("--port", type=int, default=0, help="port on 127.0.0.1 (0: a free one)")
@@ -750,50 +759,44 @@ def build_parser() -> argparse.ArgumentParser:
     )
     v.add_argument("--force", action="store_true", help="with --export-html: replace FILE if it exists")
     v.set_defaults(func=_cmd_view)
-    r = sub.add_parser(
+    r = _command(
+        sub,
         "report",
         help="write PNG plots and a one-page summary of a result",
         description="Write PNG plots of joint angles, strength utilization and clearance over time, and a "
         "one-page summary (task, figure, plan statistics, verification) into DIR/report/ (or -o).",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    for name, what in (("family", "TASK"), ("batch", "FILE")):
-        if name == "family":
-            b = sub.add_parser(
-                "family",
-                help="plan a task for a family of manikins and write the accommodation table",
-                description="Plan TASK for each member of a family of manikins (the task's [family], "
-                "--members, or p5 female, p50 female, p50 male, p95 male of ANSUR II), each into DIR/NAME/, "
-                "and write DIR/family.json and DIR/family.csv: which members can do the task collision-free "
-                "and within their strength, why not for the others, and their ergonomics figures. Run again "
-                "after an interruption, it skips the members already done.",
-                epilog=EPILOG,
-                formatter_class=argparse.RawDescriptionHelpFormatter,
-            )
-            b.add_argument("task", metavar=what, help="task file (TOML)")
-            b.add_argument(
-                "--members",
-                metavar="NAMES",
-                help="comma-separated named members (pN_female / pN_male, N 1-99), replacing the task's "
-                "family",
-            )
-            b.add_argument(
-                "--set", action="append", metavar="KEY=VALUE", help="override a task key for every member"
-            )
-            b.set_defaults(func=_cmd_family)
-        else:
-            b = sub.add_parser(
-                "batch",
-                help="plan a list of tasks (a batch file) on a process pool or Ray",
-                description="Plan every [[job]] of a batch file (task, name, set = { key = value }) into "
-                "DIR/NAME/ and write DIR/batch.json and DIR/batch.csv. Run again after an interruption, it "
-                "skips the jobs already done.",
-                epilog=EPILOG,
-                formatter_class=argparse.RawDescriptionHelpFormatter,
-            )
-            b.add_argument("file", metavar=what, help="batch file (TOML)")
-            b.set_defaults(func=_cmd_batch)
+    fam = _command(
+        sub,
+        "family",
+        help="plan a task for a family of manikins and write the accommodation table",
+        description="Plan TASK for each member of a family of manikins (the task's [family], "
+        "--members, or p5 female, p50 female, p50 male, p95 male of ANSUR II), each into DIR/NAME/, "
+        "and write DIR/family.json and DIR/family.csv: which members can do the task collision-free "
+        "and within their strength, why not for the others, and their ergonomics figures. Run again "
+        "after an interruption, it skips the members already done.",
+    )
+    fam.add_argument("task", metavar="TASK", help="task file (TOML)")
+    fam.add_argument(
+        "--members",
+        metavar="NAMES",
+        help="comma-separated named members (pN_female / pN_male, N 1-99), replacing the task's family",
+    )
+    fam.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a task key for every member"
+    )
+    fam.set_defaults(func=_cmd_family)
+    bat = _command(
+        sub,
+        "batch",
+        help="plan a list of tasks (a batch file) on a process pool or Ray",
+        description="Plan every [[job]] of a batch file (task, name, set = { key = value }) into "
+        "DIR/NAME/ and write DIR/batch.json and DIR/batch.csv. Run again after an interruption, it "
+        "skips the jobs already done.",
+    )
+    bat.add_argument("file", metavar="FILE", help="batch file (TOML)")
+    bat.set_defaults(func=_cmd_batch)
+    for b in (fam, bat):
         b.add_argument("-o", "--output", required=True, metavar="DIR", help="output directory")
         b.add_argument("--workers", type=int, default=0, help="worker processes (0: one per core)")
         b.add_argument(
@@ -802,26 +805,24 @@ def build_parser() -> argparse.ArgumentParser:
             help="run on a Ray cluster at ADDRESS (`auto`, `ray://host:10001`, or `local` to start one here)",
         )
         b.add_argument("--quiet", action="store_true", help="no progress bar or table")
-    sc = sub.add_parser(
+    sc = _command(
+        sub,
         "schema",
         help="print the task file's JSON Schema (or its reference page)",
         description="Print (or write with -o) the JSON Schema of a task file, generated from the structs the "
         "parser reads; with --markdown, the reference page of every table and key (type, default, meaning).",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sc.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of printing")
     sc.add_argument("--markdown", action="store_true", help="the reference page instead of the schema")
     sc.add_argument("--force", action="store_true", help="with -o: replace FILE if it exists")
     sc.set_defaults(func=_cmd_schema)
-    u = sub.add_parser(
+    u = _command(
+        sub,
         "urdf",
         help="write the task's figure as URDF",
         description="Write the task's figure (the human of its [figure] table, or the figure file it "
         "reads) as URDF, for Pinocchio, MoveIt or MuJoCo: every DOF a URDF joint, the same joint "
         "centres, axes, limits and masses; convex hulls as STL files in FILE's folder (<stem>_meshes).",
-        epilog=EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     u.add_argument("task", metavar="TASK", help="task file (TOML)")
     u.add_argument("-o", "--output", metavar="FILE", required=True, help="the URDF file to write")

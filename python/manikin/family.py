@@ -43,6 +43,8 @@ from dataclasses import dataclass
 from statistics import NormalDist
 from typing import Any
 
+from manikin.batch import NAME_RULE, valid_name
+
 SURVEY = "ANSUR II (Gordon et al. 2014), public data files, unweighted"
 
 
@@ -199,10 +201,8 @@ def family_of(table: dict[str, Any] | None, names: list[str] | None = None) -> l
         if m["sex"] not in ANSUR_II:
             raise FamilyError(f'{where}.sex: `{m["sex"]}` is not "male" or "female"')
         name = str(m["name"])
-        if not re.fullmatch(r"[A-Za-z0-9_.-]{1,64}", name) or name.startswith("."):
-            raise FamilyError(
-                f"{where}.name: `{name}` must be 1 to 64 letters, digits, `_`, `-` or `.` (it names a folder)"
-            )
+        if not valid_name(name):
+            raise FamilyError(f"{where}.name: `{name}` names a folder, so it must be {NAME_RULE}")
         members.append(
             Member(
                 name,

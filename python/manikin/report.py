@@ -9,6 +9,7 @@ Entry point: :func:`write_report`. Every image has a fixed size in pixels (:data
 
 from __future__ import annotations
 
+import json
 import textwrap
 from pathlib import Path
 from typing import Any
@@ -413,9 +414,11 @@ def _ergonomics(motion: dict[str, Any], t: np.ndarray, png: Path, md: Path) -> N
             else np.full(n, np.nan)
         )
 
+    lb = e.get("low_back") or {}
+    back_limits = [lb[k] for k in ("action_limit_n", "max_limit_n") if lb.get(k) is not None]
     panels = [
         ("RULA / REBA score", [("RULA", series("rula")), ("REBA", series("reba"))], None),
-        ("low-back compression (N)", [("compression", series("low_back_compression_n"))], [3400.0, 6400.0]),
+        ("low-back compression (N)", [("compression", series("low_back_compression_n"))], back_limits),
         ("balance margin (cm)", [("margin", 100 * series("balance_margin_m"))], [0.0]),
         ("population capable (%)", [("every torque", series("percent_capable"))], None),
     ]
@@ -490,8 +493,6 @@ def write_family_report(folder: Path, out: Path | None = None) -> list[Path]:
     """The family comparison of a ``manikin family`` folder (``family.json``): a page of bars
     per member (RULA, REBA, low-back compression, population capable, accommodated or not) and
     ``family.md``; and each member's own report in its result folder. Returns the files written."""
-    import json
-
     fam = json.loads((folder / "family.json").read_text())
     rows = fam.get("rows") or []
     target = out if out is not None else folder / "report"

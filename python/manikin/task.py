@@ -12,6 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from manikin import _core
+from manikin.files import write_atomic
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -58,14 +59,9 @@ class Figure:
                     f"{there[0]} exists ({len(there)} of the {len(files)} files would be replaced); "
                     "choose another path or pass force"
                 )
-        written = []
         for p, data in files:
-            p.parent.mkdir(parents=True, exist_ok=True)
-            tmp = p.with_name(p.name + ".part")
-            tmp.write_bytes(data)
-            tmp.replace(p)
-            written.append(p)
-        return written
+            write_atomic(p, data)
+        return [p for p, _ in files]
 
     @property
     def link_names(self) -> list[str]:

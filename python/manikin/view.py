@@ -13,12 +13,12 @@ import http.server
 import json
 import os
 import sys
-import tempfile
 import threading
 import webbrowser
 from collections.abc import Callable
 from pathlib import Path
 
+from manikin.files import write_atomic
 from manikin.result import NotAResultError, ResultDir
 
 SOCKET_TIMEOUT_S = 10.0
@@ -73,15 +73,7 @@ def export_html(result: ResultDir, out: Path) -> int:
     if marker not in page:
         raise PlayerMissingError(f"{player_html()} has no </body>: rebuild the player with `scripts/setup`")
     html = page.replace(marker, tag + marker, 1).encode("utf-8")
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent)
-    tmp = Path(tmp_name)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(html)
-        tmp.replace(out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    write_atomic(out, html)
     return len(html)
 
 

@@ -1,7 +1,8 @@
 //! Exact shapes shared by the figure and the scene, and their conversion to parry.
 //!
 //! Entry points: [`Shape`] (the description, in a local frame), [`Shape::to_collider`] (the
-//! parry shape with the transform that puts it in that frame), [`pose_from_xyz_rpy`].
+//! parry shape with the transform that puts it in that frame), [`Shape::transformed`],
+//! [`pose_from_xyz_rpy`].
 //!
 //! Frames follow DESIGN 3: right-handed, Z up, metres. A cylinder's and a capsule's axis is the
 //! local Z axis; parry's cylinder is built along Y, so the collider carries the rotation that
@@ -277,6 +278,56 @@ impl Shape {
         })
     }
 
+    /// The shape moved by `t` (its description in the frame `t` maps from). A cylinder, which
+    /// has no pose of its own, becomes its circumscribed prism ([`cylinder_prism`]), a convex
+    /// hull that contains it.
+    pub fn transformed(&self, t: &Transform) -> Shape {
+        let p = |a: &[f64; 3]| t.transform_point(v(*a)).to_array();
+        match self {
+            Shape::Sphere { center, radius } => Shape::Sphere {
+                center: p(center),
+                radius: *radius,
+            },
+            Shape::Box {
+                center,
+                half_extents,
+                rotation,
+            } => {
+                let q = t.rotation
+                    * Quat::from_xyzw(rotation[0], rotation[1], rotation[2], rotation[3]);
+                Shape::Box {
+                    center: p(center),
+                    half_extents: *half_extents,
+                    rotation: [q.x, q.y, q.z, q.w],
+                }
+            }
+            Shape::Capsule { a, b, radius } => Shape::Capsule {
+                a: p(a),
+                b: p(b),
+                radius: *radius,
+            },
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => Shape::Convex {
+                points: cylinder_prism(*radius, *half_height)
+                    .iter()
+                    .map(p)
+                    .collect(),
+            },
+            Shape::Convex { points } => Shape::Convex {
+                points: points.iter().map(p).collect(),
+            },
+            Shape::Mesh {
+                vertices,
+                triangles,
+            } => Shape::Mesh {
+                vertices: vertices.iter().map(p).collect(),
+                triangles: triangles.clone(),
+            },
+        }
+    }
+
     /// The shape with every length multiplied by `s` (about the owner's origin).
     pub fn scaled(&self, s: f64) -> Shape {
         let m = |p: &[f64; 3]| [p[0] * s, p[1] * s, p[2] * s];
@@ -320,6 +371,25 @@ impl Shape {
     }
 }
 
+/// Sides of the prism that stands for a cylinder where an exact one cannot (the output files'
+/// `extras.collision`, a moved cylinder).
+pub const CYLINDER_SIDES: usize = 32;
+
+/// The points of the prism circumscribed about a cylinder (local Z axis, centred): it contains
+/// the cylinder, so a check with it is conservative (never misses a contact).
+pub fn cylinder_prism(radius: f64, half_height: f64) -> Vec<[f64; 3]> {
+    let n = CYLINDER_SIDES;
+    let r = radius / (std::f64::consts::PI / n as f64).cos();
+    let mut pts = Vec::with_capacity(2 * n);
+    for z in [-half_height, half_height] {
+        for k in 0..n {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            pts.push([r * a.cos(), r * a.sin(), z]);
+        }
+    }
+    pts
+}
+
 /// The transform of a frame at `position` whose rotation is `rpy` = (roll, pitch, yaw) in
 /// radians: rotations about the fixed X, then Y, then Z axes (R = Rz(yaw) Ry(pitch) Rx(roll)).
 pub fn pose_from_xyz_rpy(position: [f64; 3], rpy: [f64; 3]) -> Transform {
@@ -358,6 +428,43 @@ pub fn to_matrix(t: &Transform) -> [[f64; 4]; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_cylinder_prism_contains_the_cylinder() {
+        let pts = cylinder_prism(0.1, 0.2);
+        // Every edge midpoint of the polygon lies on the circle (circumscribed).
+        let m = [(pts[0][0] + pts[1][0]) / 2.0, (pts[0][1] + pts[1][1]) / 2.0];
+        assert!((m[0].hypot(m[1]) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_moved_shape_keeps_its_form() {
+        let t = Transform::from_parts(Vec3::new(1.0, 2.0, 3.0), Quat::from_rotation_x(0.7));
+        let b = Shape::Box {
+            center: [0.1, 0.0, 0.0],
+            half_extents: [0.1, 0.2, 0.3],
+            rotation: [0.0, 0.0, 0.0, 1.0],
+        };
+        let (c0, c1) = (
+            b.to_collider().expect("box"),
+            b.transformed(&t).to_collider().expect("moved box"),
+        );
+        let (a0, a1) = (
+            c0.shape.compute_aabb(&(t * c0.owner_from_shape)),
+            c1.shape.compute_aabb(&c1.owner_from_shape),
+        );
+        assert!((a0.mins - a1.mins).length() < 1e-12 && (a0.maxs - a1.maxs).length() < 1e-12);
+        let Shape::Convex { points } = (Shape::Cylinder {
+            radius: 0.1,
+            half_height: 0.2,
+        })
+        .transformed(&t) else {
+            panic!("a moved cylinder is a prism")
+        };
+        assert_eq!(points.len(), 2 * CYLINDER_SIDES);
+        let centre = points.iter().fold(Vec3::ZERO, |s, p| s + v(*p)) / points.len() as f64;
+        assert!((centre - t.translation).length() < 1e-12);
+    }
 
     #[test]
     fn cylinder_axis_is_local_z() {

@@ -350,57 +350,49 @@ pub fn ergonomics(problem: &Problem, motion: &Motion) -> Ergonomics {
     };
     let hardest = first_extreme(present(&series.percent_capable), false);
     let peak = |v: &[u8]| first_extreme(v.iter().copied().enumerate(), true);
-    let rula_peak = peak(&series.rula).map(|(s, k)| {
-        let level = rula::action_level(s);
-        ScorePeak {
-            score: s,
-            frame: k,
-            level,
-            meaning: [
-                "",
-                "acceptable",
-                "investigate further",
-                "investigate further and change soon",
-                "investigate and change immediately",
-            ][usize::from(level)],
-            parts: rula_parts[k].named_parts(),
-        }
-    });
-    let reba_peak = peak(&series.reba).map(|(s, k)| {
-        let level = reba::risk_level(s);
-        ScorePeak {
-            score: s,
-            frame: k,
-            level,
-            meaning: [
-                "negligible risk",
-                "low risk, change may be needed",
-                "medium risk, investigate further, change soon",
-                "high risk, investigate and implement change",
-                "very high risk, implement change",
-            ][usize::from(level)],
-            parts: reba_parts[k].named_parts(),
-        }
-    });
-    let low_back = back.and(
-        first_extreme(series.low_back_compression_n.iter().copied().enumerate(), true).map(|(peak_n, frame)| LowBackSummary {
+    let score_peak = |v: &[u8], level: fn(u8) -> u8, meaning: fn(u8) -> &'static str| {
+        peak(v).map(|(score, frame)| {
+            let level = level(score);
+            ScorePeak {
+                score,
+                frame,
+                level,
+                meaning: meaning(level),
+                parts: Vec::new(),
+            }
+        })
+    };
+    let rula_peak =
+        score_peak(&series.rula, rula::action_level, rula::action_meaning).map(|p| ScorePeak {
+            parts: rula_parts[p.frame].named_parts(),
+            ..p
+        });
+    let reba_peak =
+        score_peak(&series.reba, reba::risk_level, reba::risk_meaning).map(|p| ScorePeak {
+            parts: reba_parts[p.frame].named_parts(),
+            ..p
+        });
+    let over = |limit: f64| {
+        series
+            .low_back_compression_n
+            .iter()
+            .filter(|f| **f > limit)
+            .count()
+    };
+    let compression = series.low_back_compression_n.iter().copied().enumerate();
+    let low_back =
+        back.and(
+            first_extreme(compression, true).map(|(peak_n, frame)| LowBackSummary {
                 peak_n,
                 frame,
                 action_limit_n: spine::NIOSH_ACTION_LIMIT_N,
                 max_limit_n: spine::NIOSH_MAX_LIMIT_N,
-                frames_over_action_limit: series
-                    .low_back_compression_n
-                    .iter()
-                    .filter(|f| **f > spine::NIOSH_ACTION_LIMIT_N)
-                    .count(),
-                frames_over_max_limit: series
-                    .low_back_compression_n
-                    .iter()
-                    .filter(|f| **f > spine::NIOSH_MAX_LIMIT_N)
-                    .count(),
-                model: "static sagittal model at the lumbar joint, one extensor at 5 cm (Chaffin, Andersson & Martin 1999); limits NIOSH 1981 / Waters et al. 1993",
+                frames_over_action_limit: over(spine::NIOSH_ACTION_LIMIT_N),
+                frames_over_max_limit: over(spine::NIOSH_MAX_LIMIT_N),
+                model: "static sagittal model at the lumbar joint, one extensor at 5 cm (Chaffin, \
+                    Andersson & Martin 1999); limits NIOSH 1981 / Waters et al. 1993",
             }),
-    );
+        );
     let lowest = first_extreme(present(&series.balance_margin_m), false);
     Ergonomics {
         joints,

@@ -85,6 +85,17 @@ pub fn risk_level(score: u8) -> u8 {
     }
 }
 
+/// What a risk level (0-4) means (Hignett & McAtamney 2000).
+pub fn risk_meaning(level: u8) -> &'static str {
+    match level {
+        0 => "negligible risk",
+        1 => "low risk, change may be needed",
+        2 => "medium risk, investigate further, change soon",
+        3 => "high risk, investigate and implement change",
+        _ => "very high risk, implement change",
+    }
+}
+
 fn arm_score(a: &Arm, coupling: u8) -> (u8, [u8; 3]) {
     // (the upper arm's bands are RULA's; REBA's own adjustment: abducted or rotated)
     let plain = Arm {

@@ -118,6 +118,16 @@ pub fn action_level(score: u8) -> u8 {
     }
 }
 
+/// What an action level (1-4) asks for (McAtamney & Corlett 1993).
+pub fn action_meaning(level: u8) -> &'static str {
+    match level {
+        0 | 1 => "acceptable",
+        2 => "investigate further",
+        3 => "investigate further and change soon",
+        _ => "investigate and change immediately",
+    }
+}
+
 /// The upper arm's score (1-6) from its elevation (deg; negative: extension) and adjustments.
 pub(super) fn upper_arm(a: &Arm) -> u8 {
     let x = a.upper_arm_deg;

@@ -4,35 +4,19 @@
 //! Entry points: [`collision_entries`], [`display_mesh`].
 //!
 //! A cylinder has no exact entry in DESIGN 10's list; it is written as the convex hull of a
-//! prism circumscribed about it ([`CYLINDER_SIDES`] sides), a shape that contains the cylinder,
+//! prism circumscribed about it ([`crate::geometry::cylinder_prism`]), a shape that contains the cylinder,
 //! so an independent check of the file is conservative (never misses a contact).
 
 use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder};
 use serde_json::{json, Value};
 
-use crate::geometry::{GeometryError, Shape, Vec3};
+use crate::geometry::{cylinder_prism, GeometryError, Shape, Vec3};
 
 /// Vertices and counter-clockwise triangles.
 pub type TriangleMesh = (Vec<[f64; 3]>, Vec<[u32; 3]>);
 
-/// Sides of the prism written for a cylinder.
-pub const CYLINDER_SIDES: usize = 32;
 /// Subdivisions of sphere and capsule display meshes (around, along).
 const ROUND_SUBDIV: (u32, u32) = (16, 8);
-
-/// The points of the prism circumscribed about a cylinder (local Z axis, centred).
-pub fn cylinder_prism(radius: f64, half_height: f64) -> Vec<[f64; 3]> {
-    let n = CYLINDER_SIDES;
-    let r = radius / (std::f64::consts::PI / n as f64).cos();
-    let mut pts = Vec::with_capacity(2 * n);
-    for z in [-half_height, half_height] {
-        for k in 0..n {
-            let a = std::f64::consts::TAU * k as f64 / n as f64;
-            pts.push([r * a.cos(), r * a.sin(), z]);
-        }
-    }
-    pts
-}
 
 /// The `extras.collision` entries of a shape, in its owner's frame.
 pub fn collision_entries(shape: &Shape) -> Vec<Value> {
@@ -106,14 +90,6 @@ pub fn display_mesh(shape: &Shape) -> Result<TriangleMesh, GeometryError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_cylinder_prism_contains_the_cylinder() {
-        let pts = cylinder_prism(0.1, 0.2);
-        // Every edge midpoint of the polygon lies on the circle (circumscribed).
-        let m = [(pts[0][0] + pts[1][0]) / 2.0, (pts[0][1] + pts[1][1]) / 2.0];
-        assert!((m[0].hypot(m[1]) - 0.1).abs() < 1e-12);
-    }
 
     #[test]
     fn display_meshes_lie_on_their_shapes() {

@@ -30,8 +30,8 @@ use std::path::{Path, PathBuf};
 use roxmltree::{Document, Node};
 
 use super::{
-    cylinder_points, ellipsoid_points, figure_of, hull_points, mass_of, mesh_vertices, transformed,
-    Body, Hinge, ImportError, Imported, UNLIMITED,
+    ellipsoid_points, figure_of, hull_points, mass_of, mesh_vertices, Body, Hinge, ImportError,
+    Imported, UNLIMITED,
 };
 use crate::geometry::{Quat, Shape, Transform, Vec3};
 
@@ -235,6 +235,17 @@ fn numbers(r: &Reader, s: &str, what: &str) -> Result<Vec<f64>, ImportError> {
         .collect()
 }
 
+/// The first number of an attribute (a gear's is the joint's; the others are one number).
+fn first_number(r: &Reader, s: &str, what: &str) -> Result<f64, ImportError> {
+    numbers(r, s, what)?
+        .first()
+        .copied()
+        .ok_or_else(|| ImportError::Invalid {
+            path: r.path.display().to_string(),
+            reason: format!("{what} is empty"),
+        })
+}
+
 fn vec3_of(r: &Reader, s: &str, what: &str) -> Result<Vec3, ImportError> {
     match numbers(r, s, what)?[..] {
         [x, y, z] => Ok(Vec3::new(x, y, z)),
@@ -362,7 +373,7 @@ fn motor_efforts(r: &Reader, top: Node) -> Result<HashMap<String, f64>, ImportEr
                 continue;
             };
             let gear = match attr(r, m, None, "gear") {
-                Some(s) => numbers(r, &s, "gear")?.first().copied().unwrap_or(1.0),
+                Some(s) => first_number(r, &s, "gear")?,
                 None => 1.0,
             };
             let limited = attr(r, m, None, "ctrllimited");
@@ -519,45 +530,34 @@ fn body_of(
     let mut geom_mass = 0.0;
     let mut geom_moment = Vec3::ZERO;
     for g in node.children().filter(|n| n.has_tag_name("geom")) {
-        let Some((shape, collides)) = geom_of(r, doc, g, class)? else {
+        let Some(geom) = geom_of(r, doc, g, class)? else {
             continue;
         };
-        let mass = match attr(r, g, class, "mass") {
-            Some(s) => numbers(r, &s, "geom mass")?.first().copied(),
-            None => None,
-        };
         let density = match attr(r, g, class, "density") {
-            Some(s) => numbers(r, &s, "geom density")?
-                .first()
-                .copied()
-                .unwrap_or(DEFAULT_DENSITY),
+            Some(s) => first_number(r, &s, "geom density")?,
             None => DEFAULT_DENSITY,
         };
-        // A cylinder's and an ellipsoid's mass from their own volume, not their hulls'.
-        let exact = match attr(r, g, class, "type").as_deref() {
-            Some("cylinder") | Some("ellipsoid") => exact_volume(r, g, class)?,
-            _ => None,
-        };
-        let own = match exact {
+        let own = match geom.volume {
             Some((v, c)) => Some((v * density, c)),
-            None => mass_of(&shape, density),
+            None => mass_of(geom.mass_shape.as_ref().unwrap_or(&geom.shape), density),
         };
         if let Some((m, c)) = own {
-            let m = mass.unwrap_or(m).max(0.0);
+            let m = match attr(r, g, class, "mass") {
+                Some(s) => first_number(r, &s, "geom mass")?,
+                None => m,
+            }
+            .max(0.0);
             geom_mass += m;
             geom_moment += c * m;
         }
-        if collides {
-            shapes.push(shape);
+        if geom.collides {
+            shapes.push(geom.shape);
         }
     }
     let (mass_kg, com_m) = match node.children().find(|n| n.has_tag_name("inertial")) {
         Some(i) => {
             let m = match i.attribute("mass") {
-                Some(s) => numbers(r, s, "inertial mass")?
-                    .first()
-                    .copied()
-                    .unwrap_or(0.0),
+                Some(s) => first_number(r, s, "inertial mass")?,
                 None => 0.0,
             };
             let c = match i.attribute("pos") {
@@ -580,14 +580,28 @@ fn body_of(
     })
 }
 
-/// A geom's collision shape in its body's frame, and whether it collides; `None` for a geom
-/// manikin leaves out (a plane or a height field inside a body).
+/// A geom as manikin reads it.
+struct Geom {
+    /// Its collision shape in its body's frame (a hull containing it, for the kinds without an
+    /// exact shape).
+    shape: Shape,
+    /// Whether it collides (`contype` or `conaffinity` non-zero).
+    collides: bool,
+    /// A cylinder's and an ellipsoid's own volume (m3) and centre, for its mass (not the larger
+    /// hull that stands for it in collision).
+    volume: Option<(f64, Vec3)>,
+    /// A mesh's exact convex hull, for its mass (MuJoCo's `inertia="convex"`), not the
+    /// simplified hull that contains it.
+    mass_shape: Option<Shape>,
+}
+
+/// A geom of a body; `None` for one manikin leaves out (a plane or a height field).
 fn geom_of(
     r: &Reader,
     doc: &Document,
     g: Node,
     class: Option<&str>,
-) -> Result<Option<(Shape, bool)>, ImportError> {
+) -> Result<Option<Geom>, ImportError> {
     let line = line_of(doc, g);
     let invalid = |reason: String| ImportError::Invalid {
         path: r.path.display().to_string(),
@@ -624,6 +638,9 @@ fn geom_of(
             Quat::from_rotation_arc(Vec3::Z, d.normalize_or(Vec3::Z)),
         )
     };
+    let pi = std::f64::consts::PI;
+    let mut volume = None;
+    let mut mass_shape = None;
     let shape = match kind.as_str() {
         "sphere" => {
             need(1)?;
@@ -662,9 +679,12 @@ fn geom_of(
             if half <= 0.0 {
                 return Err(invalid("a cylinder of zero length".into()));
             }
-            Shape::Convex {
-                points: cylinder_points(size[0], half, &pose),
+            volume = Some((pi * size[0] * size[0] * 2.0 * half, pose.translation));
+            Shape::Cylinder {
+                radius: size[0],
+                half_height: half,
             }
+            .transformed(&pose)
         }
         "box" => {
             let (pose, half) = match fromto {
@@ -677,17 +697,16 @@ fn geom_of(
                     (at, [size[0], size[1], size[2]])
                 }
             };
-            transformed(
-                &Shape::Box {
-                    center: [0.0; 3],
-                    half_extents: half,
-                    rotation: [0.0, 0.0, 0.0, 1.0],
-                },
-                &pose,
-            )
+            Shape::Box {
+                center: [0.0; 3],
+                half_extents: half,
+                rotation: [0.0, 0.0, 0.0, 1.0],
+            }
+            .transformed(&pose)
         }
         "ellipsoid" => {
             need(3)?;
+            volume = Some((4.0 / 3.0 * pi * size[0] * size[1] * size[2], at.translation));
             Shape::Convex {
                 points: ellipsoid_points([size[0], size[1], size[2]], &at),
             }
@@ -703,6 +722,9 @@ fn geom_of(
                 .into_iter()
                 .map(|v| at.transform_point(v))
                 .collect();
+            mass_shape = Some(Shape::Convex {
+                points: verts.iter().map(|v| v.to_array()).collect(),
+            });
             Shape::Convex {
                 points: hull_points(&verts),
             }
@@ -720,36 +742,10 @@ fn geom_of(
         }
     };
     let collides = flag("contype")? != 0 || flag("conaffinity")? != 0;
-    Ok(Some((shape, collides)))
-}
-
-/// The volume (m3) and centre of a cylinder or ellipsoid geom, in its body's frame.
-fn exact_volume(
-    r: &Reader,
-    g: Node,
-    class: Option<&str>,
-) -> Result<Option<(f64, Vec3)>, ImportError> {
-    let size = match attr(r, g, class, "size") {
-        Some(s) => numbers(r, &s, "geom size")?,
-        None => return Ok(None),
-    };
-    let pi = std::f64::consts::PI;
-    let fromto = match attr(r, g, class, "fromto") {
-        Some(s) => match numbers(r, &s, "fromto")?[..] {
-            [a, b, c, d, e, f] => Some((Vec3::new(a, b, c), Vec3::new(d, e, f))),
-            _ => None,
-        },
-        None => None,
-    };
-    let at = pose(r, g, class)?.translation;
-    Ok(
-        match (attr(r, g, class, "type").as_deref(), &size[..], fromto) {
-            (Some("cylinder"), [rad, ..], Some((a, b))) => {
-                Some((pi * rad * rad * (b - a).length(), (a + b) * 0.5))
-            }
-            (Some("cylinder"), [rad, half, ..], None) => Some((pi * rad * rad * 2.0 * half, at)),
-            (Some("ellipsoid"), [a, b, c, ..], _) => Some((4.0 / 3.0 * pi * a * b * c, at)),
-            _ => None,
-        },
-    )
+    Ok(Some(Geom {
+        shape,
+        collides,
+        volume,
+        mass_shape,
+    }))
 }

@@ -21,7 +21,7 @@
 //!   (URDF `fixed`, MJCF a body without joints) is merged into the link it hangs from.
 //!
 //! Collision geometry: spheres, boxes and capsules are kept exact; a cylinder becomes the
-//! convex prism of a 32-gon circumscribed about it, an ellipsoid the convex hull of a
+//! convex prism circumscribed about it ([`crate::geometry::cylinder_prism`]), an ellipsoid the convex hull of a
 //! circumscribed latitude-longitude net, and a mesh its convex hull (all three contain the
 //! shape, so a motion free for them is free for it). Masses come from the files' inertial
 //! elements, or (MJCF) from the geoms' volumes and density. The rest posture is q = 0, each DOF
@@ -34,7 +34,7 @@ use std::path::Path;
 
 use thiserror::Error;
 
-use crate::geometry::{Quat, Shape, Transform, Vec3};
+use crate::geometry::{Shape, Transform, Vec3};
 use crate::model::{DofKind, DofSpec, Figure, FigureBuilder, LinkSpec, ModelError};
 use crate::scene::SceneError;
 
@@ -188,6 +188,22 @@ struct Part {
 }
 
 impl Part {
+    /// A link without DOFs, mass, shapes or children yet.
+    fn new(name: String, parent: Option<usize>, origin: Vec3) -> Part {
+        Part {
+            joint: name.clone(),
+            name,
+            parent,
+            origin,
+            dofs: Vec::new(),
+            efforts: Vec::new(),
+            mass: 0.0,
+            mass_moment: Vec3::ZERO,
+            shapes: Vec::new(),
+            children: Vec::new(),
+        }
+    }
+
     fn add_mass(&mut self, mass: f64, com: Vec3) {
         self.mass += mass;
         self.mass_moment += com * mass;
@@ -216,18 +232,7 @@ pub(crate) fn figure_of(
             root.name
         )));
     }
-    let mut parts = vec![Part {
-        name: root.name.clone(),
-        joint: String::new(),
-        parent: None,
-        origin: Vec3::ZERO,
-        dofs: Vec::new(),
-        efforts: Vec::new(),
-        mass: 0.0,
-        mass_moment: Vec3::ZERO,
-        shapes: Vec::new(),
-        children: Vec::new(),
-    }];
+    let mut parts = vec![Part::new(root.name.clone(), None, Vec3::ZERO)];
     // Per body: the part it lives on, and the body frame in that part's frame.
     let mut host: Vec<(usize, Transform)> = Vec::with_capacity(bodies.len());
     for (i, b) in bodies.iter().enumerate() {
@@ -254,34 +259,26 @@ pub(crate) fn figure_of(
                 format!("{}.{}", b.name, run[0].name)
             };
             parts[part].children.push(anchor);
-            parts.push(Part {
-                joint: link_name.clone(),
-                name: link_name,
-                parent: Some(part),
-                origin: anchor,
-                dofs: run
-                    .iter()
-                    .map(|h| DofSpec {
-                        name: h.name.clone(),
-                        axis: part_from_body.rotation * h.axis,
-                        lower_rad: h.lower,
-                        upper_rad: h.upper,
-                        kind: DofKind::Revolute,
-                    })
-                    .collect(),
-                efforts: run.iter().map(|h| h.effort).collect(),
-                mass: 0.0,
-                mass_moment: Vec3::ZERO,
-                shapes: Vec::new(),
-                children: Vec::new(),
-            });
+            let mut link = Part::new(link_name, Some(part), anchor);
+            link.dofs = run
+                .iter()
+                .map(|h| DofSpec {
+                    name: h.name.clone(),
+                    axis: part_from_body.rotation * h.axis,
+                    lower_rad: h.lower,
+                    upper_rad: h.upper,
+                    kind: DofKind::Revolute,
+                })
+                .collect();
+            link.efforts = run.iter().map(|h| h.effort).collect();
+            parts.push(link);
             part = parts.len() - 1;
             part_from_body = Transform::from_translation(-anchor) * part_from_body;
         }
         let p = &mut parts[part];
         p.add_mass(b.mass_kg, part_from_body.transform_point(b.com_m));
         for s in &b.shapes {
-            p.shapes.push(transformed(s, &part_from_body));
+            p.shapes.push(s.transformed(&part_from_body));
         }
         host.push((part, part_from_body));
     }
@@ -419,7 +416,8 @@ fn tip_of(p: &Part) -> Vec3 {
         .unwrap_or(Vec3::ZERO)
 }
 
-/// Mass (kg) and centre of mass of a shape of this density (kg/m3), in its owner's frame.
+/// Mass (kg) and centre of mass of a shape of this density (kg/m3), in its owner's frame (a
+/// convex hull's for a point set).
 pub(crate) fn mass_of(shape: &Shape, density: f64) -> Option<(f64, Vec3)> {
     let c = shape.to_collider().ok()?;
     let mp = c.shape.mass_properties(density);
@@ -429,60 +427,6 @@ pub(crate) fn mass_of(shape: &Shape, density: f64) -> Option<(f64, Vec3)> {
         0.0
     };
     Some((mass, c.owner_from_shape.transform_point(mp.local_com)))
-}
-
-/// `s` moved by `t` (a cylinder, which has no pose of its own, is a convex prism already).
-pub(crate) fn transformed(s: &Shape, t: &Transform) -> Shape {
-    let p = |a: &[f64; 3]| t.transform_point(Vec3::from_array(*a)).to_array();
-    match s {
-        Shape::Sphere { center, radius } => Shape::Sphere {
-            center: p(center),
-            radius: *radius,
-        },
-        Shape::Box {
-            center,
-            half_extents,
-            rotation,
-        } => {
-            let q =
-                t.rotation * Quat::from_xyzw(rotation[0], rotation[1], rotation[2], rotation[3]);
-            Shape::Box {
-                center: p(center),
-                half_extents: *half_extents,
-                rotation: [q.x, q.y, q.z, q.w],
-            }
-        }
-        Shape::Capsule { a, b, radius } => Shape::Capsule {
-            a: p(a),
-            b: p(b),
-            radius: *radius,
-        },
-        Shape::Cylinder {
-            radius,
-            half_height,
-        } => Shape::Convex {
-            points: cylinder_points(*radius, *half_height, t),
-        },
-        Shape::Convex { points } => Shape::Convex {
-            points: points.iter().map(p).collect(),
-        },
-        Shape::Mesh {
-            vertices,
-            triangles,
-        } => Shape::Mesh {
-            vertices: vertices.iter().map(p).collect(),
-            triangles: triangles.clone(),
-        },
-    }
-}
-
-/// The corners of a prism circumscribed about a cylinder along the local Z axis of `pose`
-/// (the prism the glTF writer draws a cylinder as).
-pub(crate) fn cylinder_points(radius: f64, half_height: f64, pose: &Transform) -> Vec<[f64; 3]> {
-    crate::format::shapes::cylinder_prism(radius, half_height)
-        .into_iter()
-        .map(|p| pose.transform_point(Vec3::from_array(p)).to_array())
-        .collect()
 }
 
 /// Directions whose extreme points a mesh's simplified hull keeps.

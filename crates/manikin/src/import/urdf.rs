@@ -20,10 +20,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use super::{
-    cylinder_points, figure_of, hull_points, mesh_vertices, Body, Hinge, ImportError, Imported,
-    UNLIMITED,
-};
+use super::{figure_of, hull_points, mesh_vertices, Body, Hinge, ImportError, Imported, UNLIMITED};
 use crate::geometry::{pose_from_xyz_rpy, Shape, Transform, Vec3};
 use crate::scene::SceneError;
 
@@ -247,9 +244,11 @@ fn shape_of(
                 pose.rotation.w,
             ],
         },
-        G::Cylinder { radius, length } => Shape::Convex {
-            points: cylinder_points(*radius, length / 2.0, pose),
-        },
+        G::Cylinder { radius, length } => Shape::Cylinder {
+            radius: *radius,
+            half_height: length / 2.0,
+        }
+        .transformed(pose),
         G::Capsule { radius, length } => Shape::Capsule {
             a: pose
                 .transform_point(Vec3::new(0.0, 0.0, -length / 2.0))
